@@ -1,0 +1,567 @@
+//! Cell-list neighbour search with compressed-row output and per-pair geometry.
+//!
+//! Particles are binned into a uniform grid of cells no smaller than the search radius and
+//! sorted by cell with a counting sort, so each particle's candidates lie in the 3^d cells
+//! around its own. Each particle's neighbours are stored in increasing index order: the list
+//! is then a pure function of the positions, whether it was rebuilt this step or filtered
+//! from a list built earlier with a skin, and whatever the number of threads.
+
+use crate::par::{Par, for_each_mut, for_each_row_mut};
+use crate::{Kernel, Vector};
+
+/// One neighbour j of a particle i, with the geometry every operator needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pair<const D: usize> {
+    /// r_ji = x_j − x_i [m].
+    pub rji: Vector<D>,
+    /// r = |r_ji| [m].
+    pub r: f64,
+    /// W(r) [m⁻ᵈ].
+    pub w: f64,
+    /// F(r) = −W'(r)/r ≥ 0 [m⁻ᵈ⁻²], so that ∇W_ij = F r_ji.
+    pub f: f64,
+    /// Index of the neighbour j.
+    pub j: u32,
+}
+
+impl<const D: usize> Pair<D> {
+    /// ∇W_ij = ∇_{x_i} W(|x_i − x_j|) = F r_ji [m⁻ᵈ⁻¹]; it points from i towards j.
+    #[inline]
+    pub fn grad_w(&self) -> Vector<D> {
+        self.rji * self.f
+    }
+    /// The unit vector e = r_ji / r from i to j; zero for coincident particles.
+    #[inline]
+    pub fn e(&self) -> Vector<D> {
+        if self.r > 0.0 { self.rji / self.r } else { Vector::<D>::zeros() }
+    }
+    /// The neighbour's index as `usize`.
+    #[inline]
+    pub fn j(&self) -> usize {
+        self.j as usize
+    }
+}
+
+impl<const D: usize> Default for Pair<D> {
+    fn default() -> Self {
+        Self { rji: Vector::<D>::zeros(), r: 0.0, w: 0.0, f: 0.0, j: 0 }
+    }
+}
+
+/// Every particle's neighbours inside the kernel support, the particle itself excluded, in
+/// compressed rows: the neighbours of `i` are `pairs[offsets[i]..offsets[i + 1]]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NeighbourList<const D: usize> {
+    offsets: Vec<usize>,
+    pairs: Vec<Pair<D>>,
+}
+
+impl<const D: usize> NeighbourList<D> {
+    /// An empty list, to be filled by [`NeighbourSearch::update`].
+    pub fn new() -> Self {
+        Self { offsets: vec![0], pairs: Vec::new() }
+    }
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+    /// True when the list holds no particle.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Total number of (ordered) pairs.
+    pub fn num_pairs(&self) -> usize {
+        self.pairs.len()
+    }
+    /// The neighbours of particle `i`, in increasing index order.
+    #[inline]
+    pub fn neighbours(&self, i: usize) -> &[Pair<D>] {
+        &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+    }
+    /// Row offsets, `len() + 1` entries.
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+    /// All pairs, row after row.
+    pub fn pairs(&self) -> &[Pair<D>] {
+        &self.pairs
+    }
+    /// Builds a list from explicit rows (for tests and for codes with their own search).
+    /// The geometry of each pair is computed from `x` and `kernel`.
+    pub fn from_rows<K: Kernel<D>>(x: &[Vector<D>], rows: &[Vec<usize>], kernel: &K) -> Self {
+        assert_eq!(x.len(), rows.len());
+        let mut nl = Self::new();
+        for (i, row) in rows.iter().enumerate() {
+            for &j in row {
+                nl.pairs.push(pair_geometry(x, i, j, kernel));
+            }
+            nl.offsets.push(nl.pairs.len());
+        }
+        nl
+    }
+    /// Heap bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        self.offsets.capacity() * size_of::<usize>() + self.pairs.capacity() * size_of::<Pair<D>>()
+    }
+}
+
+#[inline]
+fn pair_geometry<const D: usize, K: Kernel<D>>(x: &[Vector<D>], i: usize, j: usize, kernel: &K) -> Pair<D> {
+    let rji = x[j] - x[i];
+    let r = rji.norm();
+    Pair { rji, r, w: kernel.w(r), f: kernel.f(r), j: j as u32 }
+}
+
+/// A uniform grid of cells with the particles sorted by cell.
+#[derive(Clone, Debug)]
+struct CellGrid<const D: usize> {
+    origin: Vector<D>,
+    inv_cell: f64,
+    dims: [usize; D],
+    /// Particles of cell c: `order[cell_start[c]..cell_start[c + 1]]`, in increasing index.
+    cell_start: Vec<usize>,
+    order: Vec<u32>,
+    cell_of: Vec<usize>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    fn new() -> Self {
+        Self {
+            origin: Vector::<D>::zeros(),
+            inv_cell: 1.0,
+            dims: [1; D],
+            cell_start: vec![0],
+            order: Vec::new(),
+            cell_of: Vec::new(),
+        }
+    }
+
+    /// Bins `x` into cells of side at least `cell` (larger when the cloud is sparse, to keep
+    /// the number of cells near the number of particles).
+    fn build(&mut self, x: &[Vector<D>], cell: f64) {
+        let n = x.len();
+        assert!(n < u32::MAX as usize, "at most 2^32 − 1 particles");
+        assert!(cell > 0.0 && cell.is_finite(), "cell size must be positive, got {cell}");
+        let mut lo = Vector::<D>::repeat(f64::INFINITY);
+        let mut hi = Vector::<D>::repeat(f64::NEG_INFINITY);
+        for (i, p) in x.iter().enumerate() {
+            assert!(p.iter().all(|c| c.is_finite()), "particle {i} has a non-finite position {p:?}");
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        if n == 0 {
+            lo = Vector::<D>::zeros();
+            hi = lo;
+        }
+        let mut size = cell;
+        let max_cells = 4 * n + 64;
+        let dims = loop {
+            let mut dims = [1usize; D];
+            let mut total = 1usize;
+            for c in 0..D {
+                dims[c] = ((hi[c] - lo[c]) / size).floor() as usize + 1;
+                total = total.saturating_mul(dims[c]);
+            }
+            if total <= max_cells {
+                break dims;
+            }
+            size *= 2.0;
+        };
+        self.origin = lo;
+        self.inv_cell = 1.0 / size;
+        self.dims = dims;
+        let ncells: usize = dims.iter().product();
+        self.cell_of.resize(n, 0);
+        for (i, p) in x.iter().enumerate() {
+            self.cell_of[i] = self.linear(&self.coords(p));
+        }
+        // Counting sort, stable in the particle index.
+        self.cell_start.clear();
+        self.cell_start.resize(ncells + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c + 1] += 1;
+        }
+        for c in 0..ncells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.order.resize(n, 0);
+        // Reuse cell_start as a cursor, then shift it back.
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            self.order[self.cell_start[c]] = i as u32;
+            self.cell_start[c] += 1;
+        }
+        for c in (1..=ncells).rev() {
+            self.cell_start[c] = self.cell_start[c - 1];
+        }
+        self.cell_start[0] = 0;
+    }
+
+    #[inline]
+    fn coords(&self, p: &Vector<D>) -> [usize; D] {
+        let mut ic = [0usize; D];
+        for c in 0..D {
+            let k = ((p[c] - self.origin[c]) * self.inv_cell).floor();
+            ic[c] = (k.max(0.0) as usize).min(self.dims[c] - 1);
+        }
+        ic
+    }
+
+    #[inline]
+    fn linear(&self, ic: &[usize; D]) -> usize {
+        let mut l = 0;
+        for c in (0..D).rev() {
+            l = l * self.dims[c] + ic[c];
+        }
+        l
+    }
+
+    /// Calls `visit(j)` for every particle j in the 3^d cells around the cell of `p`.
+    #[inline]
+    fn for_each_near(&self, p: &Vector<D>, mut visit: impl FnMut(usize)) {
+        let ic = self.coords(p);
+        let combos = 3usize.pow(D as u32);
+        'outer: for k in 0..combos {
+            let mut nc = [0usize; D];
+            let mut rest = k;
+            for c in 0..D {
+                let off = (rest % 3) as isize - 1;
+                rest /= 3;
+                let v = ic[c] as isize + off;
+                if v < 0 || v >= self.dims[c] as isize {
+                    continue 'outer;
+                }
+                nc[c] = v as usize;
+            }
+            let l = self.linear(&nc);
+            for &j in &self.order[self.cell_start[l]..self.cell_start[l + 1]] {
+                visit(j as usize);
+            }
+        }
+    }
+}
+
+/// The neighbour search: a cell list, and a candidate list built with radius `radius + skin`
+/// that is reused until some particle has moved more than `skin / 2` since it was built.
+/// Every call to [`update`](Self::update) then keeps the candidates within `radius`: the
+/// result is the same as a fresh search, bit for bit, for any skin.
+#[derive(Clone, Debug)]
+pub struct NeighbourSearch<const D: usize> {
+    radius: f64,
+    skin: f64,
+    grid: CellGrid<D>,
+    cand_offsets: Vec<usize>,
+    cand: Vec<u32>,
+    counts: Vec<usize>,
+    x_ref: Vec<Vector<D>>,
+    builds: usize,
+}
+
+impl<const D: usize> NeighbourSearch<D> {
+    /// A search for neighbours closer than `radius` [m] (pairs with r² < radius²), with a
+    /// skin ≥ 0 [m] for reusing candidate lists between calls (0: rebuild on every call).
+    pub fn new(radius: f64, skin: f64) -> Self {
+        assert!(radius > 0.0 && radius.is_finite(), "search radius must be positive, got {radius}");
+        assert!(skin >= 0.0 && skin.is_finite(), "skin must be ≥ 0, got {skin}");
+        Self {
+            radius,
+            skin,
+            grid: CellGrid::new(),
+            cand_offsets: vec![0],
+            cand: Vec::new(),
+            counts: Vec::new(),
+            x_ref: Vec::new(),
+            builds: 0,
+        }
+    }
+
+    /// The search radius [m].
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// How many times the candidate list has been rebuilt.
+    pub fn builds(&self) -> usize {
+        self.builds
+    }
+
+    /// Fills `out` with the neighbours of every particle at positions `x` and their
+    /// geometry under `kernel`. Returns true when the candidate list was rebuilt.
+    pub fn update<K: Kernel<D>>(
+        &mut self,
+        x: &[Vector<D>],
+        kernel: &K,
+        par: Par,
+        out: &mut NeighbourList<D>,
+    ) -> bool {
+        let rebuilt = self.needs_rebuild(x, par);
+        if rebuilt {
+            self.build_candidates(x, par);
+        }
+        self.filter(x, kernel, par, out);
+        rebuilt
+    }
+
+    /// The cell order of the last build: particles sorted by cell, each cell in index order.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.grid.order
+    }
+
+    fn needs_rebuild(&self, x: &[Vector<D>], par: Par) -> bool {
+        if self.builds == 0 || self.skin == 0.0 || x.len() != self.x_ref.len() {
+            return true;
+        }
+        let limit = 0.5 * self.skin;
+        let limit2 = limit * limit;
+        let far = |i: usize| (x[i] - self.x_ref[i]).norm_squared() >= limit2;
+        match par {
+            Par::Seq => (0..x.len()).any(far),
+            Par::Rayon => {
+                use rayon::prelude::*;
+                (0..x.len()).into_par_iter().with_min_len(4096).any(far)
+            }
+        }
+    }
+
+    fn build_candidates(&mut self, x: &[Vector<D>], par: Par) {
+        let n = x.len();
+        let rc = self.radius + self.skin;
+        let rc2 = rc * rc;
+        self.grid.build(x, rc);
+        let grid = &self.grid;
+        self.counts.resize(n, 0);
+        for_each_mut(&mut self.counts, par, |i, count| {
+            let xi = x[i];
+            let mut c = 0;
+            grid.for_each_near(&xi, |j| {
+                if j != i && (x[j] - xi).norm_squared() < rc2 {
+                    c += 1;
+                }
+            });
+            *count = c;
+        });
+        prefix_sum(&self.counts, &mut self.cand_offsets);
+        self.cand.resize(self.cand_offsets[n], 0);
+        for_each_row_mut(&self.cand_offsets, &mut self.cand, par, &|i, row: &mut [u32]| {
+            let xi = x[i];
+            let mut k = 0;
+            grid.for_each_near(&xi, |j| {
+                if j != i && (x[j] - xi).norm_squared() < rc2 {
+                    row[k] = j as u32;
+                    k += 1;
+                }
+            });
+            row.sort_unstable();
+        });
+        self.x_ref.clear();
+        self.x_ref.extend_from_slice(x);
+        self.builds += 1;
+    }
+
+    fn filter<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) {
+        let n = x.len();
+        let r2 = self.radius * self.radius;
+        let (cand, offs) = (&self.cand, &self.cand_offsets);
+        let row = |i: usize| &cand[offs[i]..offs[i + 1]];
+        for_each_mut(&mut self.counts, par, |i, count| {
+            let xi = x[i];
+            *count = row(i).iter().filter(|&&j| (x[j as usize] - xi).norm_squared() < r2).count();
+        });
+        prefix_sum(&self.counts, &mut out.offsets);
+        out.pairs.resize(out.offsets[n], Pair::default());
+        for_each_row_mut(&out.offsets, &mut out.pairs, par, &|i, dst: &mut [Pair<D>]| {
+            let xi = x[i];
+            let mut k = 0;
+            for &j in row(i) {
+                if (x[j as usize] - xi).norm_squared() < r2 {
+                    dst[k] = pair_geometry(x, i, j as usize, kernel);
+                    k += 1;
+                }
+            }
+        });
+    }
+}
+
+fn prefix_sum(counts: &[usize], offsets: &mut Vec<usize>) {
+    offsets.clear();
+    offsets.reserve(counts.len() + 1);
+    offsets.push(0);
+    let mut acc = 0;
+    for &c in counts {
+        acc += c;
+        offsets.push(acc);
+    }
+}
+
+/// The permutation that sorts particles by cell of side `cell` [m] (each cell in index
+/// order): `perm[k]` is the old index of the particle that goes to place `k`. Reordering
+/// particle arrays by it keeps neighbours close in memory.
+pub fn cell_sort_permutation<const D: usize>(x: &[Vector<D>], cell: f64) -> Vec<usize> {
+    let mut grid = CellGrid::<D>::new();
+    grid.build(x, cell);
+    grid.order.iter().map(|&i| i as usize).collect()
+}
+
+/// The O(N²) reference search: for every i, the j ≠ i with |x_j − x_i|² < radius², in
+/// increasing order. For tests.
+pub fn brute_force_neighbours<const D: usize>(x: &[Vector<D>], radius: f64) -> Vec<Vec<usize>> {
+    let r2 = radius * radius;
+    (0..x.len())
+        .map(|i| (0..x.len()).filter(|&j| j != i && (x[j] - x[i]).norm_squared() < r2).collect())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CubicSpline;
+    use proptest::prelude::*;
+
+    fn rows<const D: usize>(nl: &NeighbourList<D>) -> Vec<Vec<usize>> {
+        (0..nl.len()).map(|i| nl.neighbours(i).iter().map(|p| p.j()).collect()).collect()
+    }
+
+    fn cloud<const D: usize>(pts: &[[f64; 3]]) -> Vec<Vector<D>> {
+        pts.iter().map(|p| Vector::<D>::from_fn(|c, _| p[c])).collect()
+    }
+
+    fn check_against_brute_force<const D: usize>(x: &[Vector<D>], h: f64, skin: f64) {
+        let kernel = CubicSpline::<D>::new(h);
+        let mut search = NeighbourSearch::new(kernel.support_radius(), skin);
+        let mut nl = NeighbourList::new();
+        search.update(x, &kernel, Par::Rayon, &mut nl);
+        let expected = brute_force_neighbours(x, kernel.support_radius());
+        assert_eq!(rows(&nl), expected);
+        for i in 0..x.len() {
+            for p in nl.neighbours(i) {
+                assert_eq!(p.rji, x[p.j()] - x[i]);
+                assert_eq!(p.w, kernel.w(p.r));
+                assert_eq!(p.f, kernel.f(p.r));
+            }
+        }
+    }
+
+    /// Random clouds on a lattice of spacing `s`, with separations equal to the search
+    /// radius exactly (and a hair either side) included on purpose.
+    fn lattice_cloud(d: usize) -> impl Strategy<Value = (Vec<[f64; 3]>, f64)> {
+        (prop::collection::vec(prop::array::uniform3(0i32..12), 1..200), 1usize..5, 0usize..3).prop_map(
+            move |(pts, k, nudge)| {
+                let s = 0.25;
+                let eps = [0.0, 1e-12, -1e-12][nudge];
+                let pts = pts
+                    .into_iter()
+                    .map(|p| {
+                        let mut q = [0.0; 3];
+                        for c in 0..d {
+                            q[c] = p[c] as f64 * s;
+                        }
+                        q
+                    })
+                    .collect();
+                // radius = 2h = k·s (+/- a hair): lattice separations hit it exactly.
+                let h = 0.5 * (k as f64 * s + eps);
+                (pts, h)
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn matches_brute_force_on_random_clouds_2d(
+            pts in prop::collection::vec(prop::array::uniform3(-1.0f64..1.0), 0..300),
+            h in 0.01f64..0.5,
+            skin in prop::sample::select(vec![0.0, 0.05]),
+        ) {
+            check_against_brute_force::<2>(&cloud::<2>(&pts), h, skin);
+        }
+
+        #[test]
+        fn matches_brute_force_on_random_clouds_3d(
+            pts in prop::collection::vec(prop::array::uniform3(-1.0f64..1.0), 0..300),
+            h in 0.02f64..0.6,
+        ) {
+            check_against_brute_force::<3>(&cloud::<3>(&pts), h, 0.0);
+        }
+
+        #[test]
+        fn matches_brute_force_at_the_support_edge_2d((pts, h) in lattice_cloud(2)) {
+            check_against_brute_force::<2>(&cloud::<2>(&pts), h, 0.0);
+        }
+
+        #[test]
+        fn matches_brute_force_at_the_support_edge_3d((pts, h) in lattice_cloud(3)) {
+            check_against_brute_force::<3>(&cloud::<3>(&pts), h, 0.0);
+        }
+
+        #[test]
+        fn matches_brute_force_1d(
+            pts in prop::collection::vec(prop::array::uniform3(-1.0f64..1.0), 0..200),
+            h in 0.005f64..0.3,
+        ) {
+            check_against_brute_force::<1>(&cloud::<1>(&pts), h, 0.0);
+        }
+    }
+
+    #[test]
+    fn skin_reuse_gives_the_same_list_as_rebuilding() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let dx = 0.01;
+        let mut x: Vec<Vector<2>> =
+            (0..40 * 30).map(|k| Vector::<2>::new((k % 40) as f64 * dx, (k / 40) as f64 * dx)).collect();
+        let v: Vec<Vector<2>> = x.iter().map(|_| Vector::<2>::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect();
+        let kernel = CubicSpline::<2>::new(1.5 * dx);
+        let mut with_skin = NeighbourSearch::new(kernel.support_radius(), 0.2 * dx);
+        let mut every_step = NeighbourSearch::new(kernel.support_radius(), 0.0);
+        let (mut a, mut b) = (NeighbourList::new(), NeighbourList::new());
+        for _ in 0..200 {
+            for (p, u) in x.iter_mut().zip(&v) {
+                *p += u * 0.003 * dx;
+            }
+            with_skin.update(&x, &kernel, Par::Rayon, &mut a);
+            every_step.update(&x, &kernel, Par::Seq, &mut b);
+            assert_eq!(a, b);
+        }
+        assert_eq!(every_step.builds(), 200);
+        assert!(with_skin.builds() < 20, "{} rebuilds", with_skin.builds());
+    }
+
+    #[test]
+    fn parallel_equals_sequential() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let x: Vec<Vector<3>> =
+            (0..5000).map(|_| Vector::<3>::from_fn(|_, _| rng.random_range(0.0..1.0))).collect();
+        let kernel = CubicSpline::<3>::new(0.06);
+        let build = |par| {
+            let mut s = NeighbourSearch::new(kernel.support_radius(), 0.0);
+            let mut nl = NeighbourList::new();
+            s.update(&x, &kernel, par, &mut nl);
+            nl
+        };
+        let seq = build(Par::Seq);
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| build(Par::Rayon));
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| build(Par::Rayon));
+        assert!(seq.num_pairs() > 10 * x.len());
+        assert_eq!(seq, one);
+        assert_eq!(seq, two);
+    }
+
+    #[test]
+    fn sparse_cloud_does_not_blow_up_the_grid() {
+        let x = vec![Vector::<2>::new(0.0, 0.0), Vector::<2>::new(1e9, -1e9), Vector::<2>::new(1e-3, 0.0)];
+        check_against_brute_force(&x, 1e-3, 0.0);
+        let perm = cell_sort_permutation(&x, 2e-3);
+        let mut sorted = perm.clone();
+        sorted.sort();
+        assert_eq!(sorted, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn cell_sort_permutation_groups_cells() {
+        let x: Vec<Vector<2>> = (0..100).map(|k| Vector::<2>::new(((k * 37) % 100) as f64, 0.0)).collect();
+        let perm = cell_sort_permutation(&x, 10.0);
+        let cells: Vec<usize> = perm.iter().map(|&i| (x[i][0] / 10.0) as usize).collect();
+        assert!(cells.windows(2).all(|w| w[0] <= w[1]));
+    }
+}
