@@ -26,6 +26,7 @@
 //! ```
 
 pub mod kernel;
+pub mod lattice;
 pub mod neighbours;
 mod par;
 

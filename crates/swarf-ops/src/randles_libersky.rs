@@ -1,0 +1,185 @@
+//! Randles & Libersky (1996) kernel-gradient renormalisation, corrected gradients, and the
+//! free-surface indicator of Marrone et al. (2010).
+//!
+//! M_i = Σ_j V_j r_ji ⊗ ∇W_ij (dimensionless, ≈ I inside a full support), and
+//! ⟨∇φ⟩_i = M_i^{−T} Σ_j V_j (φ_j − φ_i) ∇W_ij, exact for every linear φ wherever M_i is
+//! invertible.
+
+use swarf_kernel::{Matrix, NeighbourList, Par, Vector, for_each_mut};
+
+use crate::dense::{NMAX, SmallLu, min_eigenvalue_sym};
+
+/// Below this reciprocal condition number (1-norm) M_i counts as singular.
+pub const DEFAULT_MIN_RCOND: f64 = 1e-8;
+
+/// The renormalisation of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RlMatrix<const D: usize> {
+    /// M_i = Σ_j V_j r_ji ⊗ ∇W_ij.
+    pub m: Matrix<D>,
+    /// M_i^{−T}, or the identity where M_i is ill conditioned (the gradient is then the
+    /// uncorrected one).
+    pub m_inv_t: Matrix<D>,
+    /// Reciprocal condition number of M_i in the 1-norm (0 when singular).
+    pub rcond: f64,
+}
+
+impl<const D: usize> Default for RlMatrix<D> {
+    fn default() -> Self {
+        Self { m: Matrix::<D>::zeros(), m_inv_t: Matrix::<D>::identity(), rcond: 0.0 }
+    }
+}
+
+/// Randles–Libersky matrices of every particle: the first phase of every corrected operator.
+#[derive(Clone, Debug)]
+pub struct Renormalisation<const D: usize> {
+    entries: Vec<RlMatrix<D>>,
+    min_rcond: f64,
+}
+
+impl<const D: usize> Default for Renormalisation<D> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const D: usize> Renormalisation<D> {
+    /// Empty, with the default singularity threshold [`DEFAULT_MIN_RCOND`].
+    pub fn new() -> Self {
+        Self::with_min_rcond(DEFAULT_MIN_RCOND)
+    }
+
+    /// Empty, with M_i treated as singular where its reciprocal condition number is below
+    /// `min_rcond`.
+    pub fn with_min_rcond(min_rcond: f64) -> Self {
+        Self { entries: Vec::new(), min_rcond }
+    }
+
+    /// Computes M_i for every particle from the volumes `vol` [m^d] and the neighbour list.
+    pub fn compute(&mut self, vol: &[f64], nl: &NeighbourList<D>, par: Par) {
+        assert_eq!(vol.len(), nl.len(), "one volume per particle");
+        self.entries.resize(nl.len(), RlMatrix::default());
+        let min_rcond = self.min_rcond;
+        for_each_mut(&mut self.entries, par, |i, e| {
+            let mut m = Matrix::<D>::zeros();
+            for p in nl.neighbours(i) {
+                m += (p.rji * (vol[p.j()] * p.f)) * p.rji.transpose();
+            }
+            *e = invert(m, min_rcond);
+        });
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+    /// True when no particle is held.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+    /// Particle `i`'s matrices.
+    #[inline]
+    pub fn get(&self, i: usize) -> &RlMatrix<D> {
+        &self.entries[i]
+    }
+    /// All particles' matrices.
+    pub fn entries(&self) -> &[RlMatrix<D>] {
+        &self.entries
+    }
+    /// True where M_i was inverted; false where it was reported singular.
+    pub fn is_well_conditioned(&self, i: usize) -> bool {
+        self.entries[i].rcond >= self.min_rcond
+    }
+    /// The particles whose M_i is ill conditioned.
+    pub fn ill_conditioned(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.len()).filter(|&i| !self.is_well_conditioned(i))
+    }
+}
+
+fn invert<const D: usize>(m: Matrix<D>, min_rcond: f64) -> RlMatrix<D> {
+    let mut a = [[0.0; NMAX]; NMAX];
+    for r in 0..D {
+        for c in 0..D {
+            a[r][c] = m[(r, c)];
+        }
+    }
+    let (inv, rcond) = SmallLu::new(&a, D).inverse_and_rcond();
+    let m_inv_t = if rcond >= min_rcond {
+        Matrix::<D>::from_fn(|r, c| inv[c][r])
+    } else {
+        Matrix::<D>::identity()
+    };
+    RlMatrix { m, m_inv_t, rcond }
+}
+
+/// The free-surface indicator λ_i: the smallest eigenvalue of sym(M_i) (Marrone et al.
+/// 2010). About 1 inside a body, ≈ 0.5 at a flat edge and ≈ 0.24 at a right-angled corner
+/// of a square lattice with h = 1.5 Δx.
+pub fn surface_indicator<const D: usize>(rl: &Renormalisation<D>, par: Par, out: &mut [f64]) {
+    assert_eq!(out.len(), rl.len(), "one output per particle");
+    for_each_mut(out, par, |i, o| {
+        let m = rl.get(i).m;
+        let a: [[f64; D]; D] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+        *o = min_eigenvalue_sym(&a);
+    });
+}
+
+/// The plain SPH gradient Σ_j V_j (φ_j − φ_i) ∇W_ij [φ/m]; first order inside a full
+/// support, inconsistent at a boundary.
+pub fn gradient<const D: usize>(phi: &[f64], vol: &[f64], nl: &NeighbourList<D>, par: Par, out: &mut [Vector<D>]) {
+    check_lengths(phi.len(), vol.len(), out.len(), nl);
+    for_each_mut(out, par, |i, o| *o = raw_gradient(phi, vol, nl, i));
+}
+
+/// The corrected gradient ⟨∇φ⟩_i = M_i^{−T} Σ_j V_j (φ_j − φ_i) ∇W_ij [φ/m], exact for
+/// linear φ where M_i is well conditioned (elsewhere it is the plain gradient).
+pub fn corrected_gradient<const D: usize>(
+    phi: &[f64],
+    vol: &[f64],
+    nl: &NeighbourList<D>,
+    rl: &Renormalisation<D>,
+    par: Par,
+    out: &mut [Vector<D>],
+) {
+    check_lengths(phi.len(), vol.len(), out.len(), nl);
+    assert_eq!(rl.len(), nl.len(), "renormalisation of another particle set");
+    for_each_mut(out, par, |i, o| *o = rl.get(i).m_inv_t * raw_gradient(phi, vol, nl, i));
+}
+
+#[inline]
+fn raw_gradient<const D: usize>(phi: &[f64], vol: &[f64], nl: &NeighbourList<D>, i: usize) -> Vector<D> {
+    let mut g = Vector::<D>::zeros();
+    let phi_i = phi[i];
+    for p in nl.neighbours(i) {
+        g += p.rji * (vol[p.j()] * (phi[p.j()] - phi_i) * p.f);
+    }
+    g
+}
+
+/// The corrected gradient of a vector field, L_i = [Σ_j V_j (v_j − v_i) ⊗ ∇W_ij] M_i^{−1},
+/// with L_ab = ∂v_a/∂x_b; exact for linear v where M_i is well conditioned.
+pub fn corrected_vector_gradient<const D: usize>(
+    v: &[Vector<D>],
+    vol: &[f64],
+    nl: &NeighbourList<D>,
+    rl: &Renormalisation<D>,
+    par: Par,
+    out: &mut [Matrix<D>],
+) {
+    check_lengths(v.len(), vol.len(), out.len(), nl);
+    assert_eq!(rl.len(), nl.len(), "renormalisation of another particle set");
+    for_each_mut(out, par, |i, o| {
+        let mut l = Matrix::<D>::zeros();
+        let v_i = v[i];
+        for p in nl.neighbours(i) {
+            l += (v[p.j()] - v_i) * (p.rji * (vol[p.j()] * p.f)).transpose();
+        }
+        *o = l * rl.get(i).m_inv_t.transpose();
+    });
+}
+
+pub(crate) fn check_lengths<const D: usize>(field: usize, vol: usize, out: usize, nl: &NeighbourList<D>) {
+    assert_eq!(field, nl.len(), "one field value per particle");
+    assert_eq!(vol, nl.len(), "one volume per particle");
+    assert_eq!(out, nl.len(), "one output per particle");
+}
