@@ -1,1 +1,47 @@
-//! stub
+//! The verification suites of swarf.
+//!
+//! Each suite computes metrics against analytical answers, exactness properties or observed
+//! convergence orders, records them in a [`Report`], and checks them against bounds that
+//! follow from the theory. `cargo xtask verify [--quick]` runs them all through the
+//! `verify` binary; the integration tests in `tests/` run the same suites under
+//! `cargo test`.
+
+pub mod cloud;
+pub mod operators;
+pub mod plot;
+pub mod report;
+
+pub use report::{Metric, Report};
+
+/// What a verification run does.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The quick suite (what CI runs): coarser resolutions where a suite has them.
+    pub quick: bool,
+    /// Where plots are written; `None`: no plots.
+    pub plot_dir: Option<std::path::PathBuf>,
+}
+
+/// A suite: its name and the function that fills a report.
+pub type Suite = (&'static str, fn(&Options, &mut Report));
+
+/// Every suite, in the order they run.
+pub const SUITES: &[Suite] = &[
+    ("laplacian_quadratic_2d", operators::laplacian_quadratic_2d),
+    ("laplacian_quadratic_3d", operators::laplacian_quadratic_3d),
+    ("gradient_linear_2d", operators::gradient_linear_2d),
+    ("laplacian_convergence_2d", operators::laplacian_convergence_2d),
+];
+
+/// Runs the suites whose names contain `filter` (all with `None`).
+pub fn run(opts: &Options, filter: Option<&str>) -> Report {
+    let mut report = Report::default();
+    for (name, suite) in SUITES {
+        if filter.is_none_or(|f| name.contains(f)) {
+            let t = std::time::Instant::now();
+            suite(opts, &mut report);
+            report.timing(name, t.elapsed().as_secs_f64());
+        }
+    }
+    report
+}

@@ -1,1 +1,130 @@
-fn main() {}
+//! `cargo xtask verify [--quick] [--only NAME]` and `cargo xtask bench [--quick]`.
+//!
+//! Thin drivers over cargo: the verification suites live in the `swarf-tests` crate (so
+//! every check also runs under `cargo test`), the benchmarks are criterion benches in the
+//! crates they measure.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use serde_json::{Map, Value, json};
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let root = workspace_root();
+    match args.first().map(String::as_str) {
+        Some("verify") => verify(&root, &args[1..]),
+        Some("bench") => bench(&root, &args[1..]),
+        _ => {
+            eprintln!(
+                "usage:\n  cargo xtask verify [--quick] [--only NAME]   verification suites → target/verify/\n  cargo xtask bench [--quick]                  criterion benchmarks → target/bench/report.json"
+            );
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+fn status_code(status: std::io::Result<std::process::ExitStatus>, what: &str) -> Result<(), ExitCode> {
+    match status {
+        Ok(s) if s.success() => Ok(()),
+        Ok(s) => Err(ExitCode::from(s.code().unwrap_or(1).clamp(1, 255) as u8)),
+        Err(e) => {
+            eprintln!("xtask: could not run {what}: {e}");
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
+fn verify(root: &Path, rest: &[String]) -> ExitCode {
+    let out = root.join("target/verify");
+    let status = cargo()
+        .current_dir(root)
+        .args(["run", "--release", "--quiet", "-p", "swarf-tests", "--bin", "verify", "--", "--out"])
+        .arg(&out)
+        .args(rest)
+        .status();
+    match status_code(status, "the verify binary") {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(code) => code,
+    }
+}
+
+fn bench(root: &Path, rest: &[String]) -> ExitCode {
+    let quick = rest.iter().any(|a| a == "--quick");
+    let mut cmd = cargo();
+    cmd.current_dir(root).args(["bench", "-p", "swarf-kernel", "-p", "swarf-ops", "--"]);
+    if quick {
+        cmd.args(["--warm-up-time", "1", "--measurement-time", "2", "--sample-size", "10"]);
+    }
+    if let Err(code) = status_code(cmd.status(), "cargo bench") {
+        return code;
+    }
+    let report = collect_criterion(&root.join("target/criterion"));
+    let dir = root.join("target/bench");
+    let path = dir.join("report.json");
+    let text = serde_json::to_string_pretty(&report).expect("report serialises");
+    if let Err(e) = std::fs::create_dir_all(&dir).and_then(|()| std::fs::write(&path, text)) {
+        eprintln!("xtask: cannot write {}: {e}", path.display());
+        return ExitCode::from(2);
+    }
+    print_table(&report);
+    println!("report: {}", path.display());
+    ExitCode::SUCCESS
+}
+
+/// Reads criterion's `<group>/<bench>/new/{benchmark,estimates}.json` into
+/// `{"cases": {"<group>/<bench>": {"mean_seconds", "elements", "elements_per_second"}}}`.
+fn collect_criterion(dir: &Path) -> Value {
+    let mut cases = Map::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                if p.file_name().is_some_and(|n| n == "new") {
+                    if let Some((name, metrics)) = read_bench(&p) {
+                        cases.insert(name, metrics);
+                    }
+                } else {
+                    stack.push(p);
+                }
+            }
+        }
+    }
+    json!({ "cases": cases })
+}
+
+fn read_bench(new: &Path) -> Option<(String, Value)> {
+    let read = |f: &str| -> Option<Value> { serde_json::from_str(&std::fs::read_to_string(new.join(f)).ok()?).ok() };
+    let bench = read("benchmark.json")?;
+    let est = read("estimates.json")?;
+    let name = bench["full_id"].as_str()?.to_string();
+    let mean_s = est["mean"]["point_estimate"].as_f64()? * 1e-9;
+    let mut m = Map::new();
+    m.insert("mean_seconds".into(), json!(mean_s));
+    if let Some(n) = bench["throughput"]["Elements"].as_f64() {
+        m.insert("elements".into(), json!(n));
+        m.insert("elements_per_second".into(), json!(n / mean_s));
+    }
+    Some((name, Value::Object(m)))
+}
+
+fn print_table(report: &Value) {
+    println!("{:<48} {:>14} {:>22}", "benchmark", "mean [ms]", "pair interactions/s");
+    if let Some(cases) = report["cases"].as_object() {
+        for (name, m) in cases {
+            let mean = m["mean_seconds"].as_f64().unwrap_or(f64::NAN) * 1e3;
+            let rate = m["elements_per_second"].as_f64().map(|r| format!("{r:.3e}")).unwrap_or_default();
+            println!("{name:<48} {mean:>14.3} {rate:>22}");
+        }
+    }
+}

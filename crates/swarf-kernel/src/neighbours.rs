@@ -286,13 +286,7 @@ impl<const D: usize> NeighbourSearch<D> {
 
     /// Fills `out` with the neighbours of every particle at positions `x` and their
     /// geometry under `kernel`. Returns true when the candidate list was rebuilt.
-    pub fn update<K: Kernel<D>>(
-        &mut self,
-        x: &[Vector<D>],
-        kernel: &K,
-        par: Par,
-        out: &mut NeighbourList<D>,
-    ) -> bool {
+    pub fn update<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) -> bool {
         let rebuilt = self.needs_rebuild(x, par);
         if rebuilt {
             self.build_candidates(x, par);
@@ -405,9 +399,7 @@ pub fn cell_sort_permutation<const D: usize>(x: &[Vector<D>], cell: f64) -> Vec<
 /// increasing order. For tests.
 pub fn brute_force_neighbours<const D: usize>(x: &[Vector<D>], radius: f64) -> Vec<Vec<usize>> {
     let r2 = radius * radius;
-    (0..x.len())
-        .map(|i| (0..x.len()).filter(|&j| j != i && (x[j] - x[i]).norm_squared() < r2).collect())
-        .collect()
+    (0..x.len()).map(|i| (0..x.len()).filter(|&j| j != i && (x[j] - x[i]).norm_squared() < r2).collect()).collect()
 }
 
 #[cfg(test)]
@@ -509,7 +501,8 @@ mod tests {
         let dx = 0.01;
         let mut x: Vec<Vector<2>> =
             (0..40 * 30).map(|k| Vector::<2>::new((k % 40) as f64 * dx, (k / 40) as f64 * dx)).collect();
-        let v: Vec<Vector<2>> = x.iter().map(|_| Vector::<2>::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect();
+        let v: Vec<Vector<2>> =
+            x.iter().map(|_| Vector::<2>::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect();
         let kernel = CubicSpline::<2>::new(1.5 * dx);
         let mut with_skin = NeighbourSearch::new(kernel.support_radius(), 0.2 * dx);
         let mut every_step = NeighbourSearch::new(kernel.support_radius(), 0.0);
@@ -530,8 +523,7 @@ mod tests {
     fn parallel_equals_sequential() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let x: Vec<Vector<3>> =
-            (0..5000).map(|_| Vector::<3>::from_fn(|_, _| rng.random_range(0.0..1.0))).collect();
+        let x: Vec<Vector<3>> = (0..5000).map(|_| Vector::<3>::from_fn(|_, _| rng.random_range(0.0..1.0))).collect();
         let kernel = CubicSpline::<3>::new(0.06);
         let build = |par| {
             let mut s = NeighbourSearch::new(kernel.support_radius(), 0.0);

@@ -58,10 +58,7 @@ where
     }
     let mid = lo + (hi - lo) / 2;
     let (left, right) = data.split_at_mut(offsets[mid] - offsets[lo]);
-    join(
-        || rows_par(offsets, left, lo, mid, f),
-        || rows_par(offsets, right, mid, hi, f),
-    );
+    join(|| rows_par(offsets, left, lo, mid, f), || rows_par(offsets, right, mid, hi, f));
 }
 
 /// Calls `f(i, &mut out[i])` for every `i`, in parallel with [`Par::Rayon`].

@@ -67,6 +67,3 @@ pub use randles_libersky::{
     surface_indicator,
 };
 pub use swarf_kernel::Par;
-
-#[cfg(test)]
-mod tests;

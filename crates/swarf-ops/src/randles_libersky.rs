@@ -104,11 +104,7 @@ fn invert<const D: usize>(m: Matrix<D>, min_rcond: f64) -> RlMatrix<D> {
         }
     }
     let (inv, rcond) = SmallLu::new(&a, D).inverse_and_rcond();
-    let m_inv_t = if rcond >= min_rcond {
-        Matrix::<D>::from_fn(|r, c| inv[c][r])
-    } else {
-        Matrix::<D>::identity()
-    };
+    let m_inv_t = if rcond >= min_rcond { Matrix::<D>::from_fn(|r, c| inv[c][r]) } else { Matrix::<D>::identity() };
     RlMatrix { m, m_inv_t, rcond }
 }
 

@@ -1,43 +1,12 @@
-//! Exactness, conservation and determinism of the operators.
+//! Exactness, conservation and determinism of the operators of `swarf-ops`.
 
 use proptest::prelude::*;
-use swarf_kernel::lattice::{lattice, perturb};
 use swarf_kernel::{CubicSpline, Kernel, Matrix, NeighbourList, NeighbourSearch, Par, Vector};
-
-use crate::*;
-
-struct Cloud<const D: usize> {
-    x: Vec<Vector<D>>,
-    vol: Vec<f64>,
-    nl: NeighbourList<D>,
-    rl: Renormalisation<D>,
-    fm: FmfsCorrection<D>,
-}
+use swarf_ops::*;
+use swarf_tests::cloud::Cloud;
 
 fn cloud<const D: usize>(n: usize, jitter: f64, seed: u64) -> Cloud<D> {
-    let dx = 2.0 / (n - 1) as f64;
-    let mut x = lattice([n; D], dx, Vector::<D>::repeat(-1.0));
-    perturb(&mut x, jitter * dx, seed);
-    let vol = vec![dx.powi(D as i32); x.len()];
-    let kernel = CubicSpline::<D>::new(1.5 * dx);
-    let mut search = NeighbourSearch::new(kernel.support_radius(), 0.0);
-    let mut nl = NeighbourList::new();
-    search.update(&x, &kernel, Par::Rayon, &mut nl);
-    let mut rl = Renormalisation::new();
-    rl.compute(&vol, &nl, Par::Rayon);
-    let mut fm = FmfsCorrection::new();
-    fm.compute(&vol, &nl, &rl, Par::Rayon);
-    Cloud { x, vol, nl, rl, fm }
-}
-
-impl<const D: usize> Cloud<D> {
-    fn fmfs(&self, phi: &[f64], par: Par) -> Vec<f64> {
-        let mut g = vec![Vector::<D>::zeros(); phi.len()];
-        corrected_gradient(phi, &self.vol, &self.nl, &self.rl, par, &mut g);
-        let mut lap = vec![0.0; phi.len()];
-        fmfs_laplacian(phi, &g, &self.vol, &self.nl, &self.fm, par, &mut lap);
-        lap
-    }
+    Cloud::square(n, jitter, seed)
 }
 
 /// A random quadratic φ = c + b·x + ½ xᵀ H x and its Laplacian tr H.
@@ -164,7 +133,12 @@ fn brookshaw_conserves_and_is_exact_inside_a_lattice() {
 #[test]
 fn isolated_and_collinear_particles_are_reported_not_nan() {
     // Three particles on a line and one far away: M is singular for all of them.
-    let x = vec![Vector::<2>::new(0.0, 0.0), Vector::<2>::new(0.1, 0.0), Vector::<2>::new(0.2, 0.0), Vector::<2>::new(5.0, 5.0)];
+    let x = vec![
+        Vector::<2>::new(0.0, 0.0),
+        Vector::<2>::new(0.1, 0.0),
+        Vector::<2>::new(0.2, 0.0),
+        Vector::<2>::new(5.0, 5.0),
+    ];
     let vol = vec![0.01; 4];
     let kernel = CubicSpline::<2>::new(0.15);
     let mut search = NeighbourSearch::new(kernel.support_radius(), 0.0);
