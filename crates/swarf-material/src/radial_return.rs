@@ -42,6 +42,44 @@ impl Deviator {
     pub fn scaled(&self, s: f64) -> Self {
         Self { xx: self.xx * s, yy: self.yy * s, zz: self.zz * s, xy: self.xy * s }
     }
+    /// `self + k · rate`, component by component.
+    #[inline]
+    pub fn add_scaled(&self, rate: &Deviator, k: f64) -> Self {
+        Self {
+            xx: self.xx + k * rate.xx,
+            yy: self.yy + k * rate.yy,
+            zz: self.zz + k * rate.zz,
+            xy: self.xy + k * rate.xy,
+        }
+    }
+    /// Elastic strain energy density S:S / (4G) [J m⁻³] for shear modulus `g` [Pa].
+    #[inline]
+    pub fn energy_density(&self, g: f64) -> f64 {
+        let n = self.norm();
+        n * n / (4.0 * g)
+    }
+    /// True when every component is finite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.xx.is_finite() && self.yy.is_finite() && self.zz.is_finite() && self.xy.is_finite()
+    }
+
+    /// The Jaumann (objective) rate of the deviator in plane strain [Pa s⁻¹]:
+    /// dS/dt = 2G (D − ⅓ tr D I) + Ω S − S Ω, with the velocity gradient
+    /// `l[a][b]` = ∂v_a/∂x_b [s⁻¹], D = sym L, Ω = skew L and D_zz = 0.
+    #[inline]
+    pub fn jaumann_rate(&self, l: [[f64; 2]; 2], g: f64) -> Deviator {
+        let tr = l[0][0] + l[1][1];
+        let d_xy = 0.5 * (l[0][1] + l[1][0]);
+        // Ω_xy = ½ (∂v_x/∂y − ∂v_y/∂x); the only rotation in the plane.
+        let w = 0.5 * (l[0][1] - l[1][0]);
+        Deviator {
+            xx: 2.0 * g * (l[0][0] - tr / 3.0) + 2.0 * w * self.xy,
+            yy: 2.0 * g * (l[1][1] - tr / 3.0) - 2.0 * w * self.xy,
+            zz: 2.0 * g * (-tr / 3.0),
+            xy: 2.0 * g * d_xy + w * (self.yy - self.xx),
+        }
+    }
 }
 
 /// The outcome of a radial return.
@@ -180,6 +218,21 @@ mod tests {
                 prop_assert_eq!(r.scale, 1.0);
             }
         }
+    }
+
+    #[test]
+    fn jaumann_rate_is_traceless_and_objective_under_spin() {
+        let s = Deviator { xx: 3.0, yy: -1.0, zz: -2.0, xy: 0.5 };
+        // A rigid spin (L skew) only rotates S: the rate leaves ‖S‖ unchanged.
+        let spin = s.jaumann_rate([[0.0, 0.7], [-0.7, 0.0]], 10.0);
+        let d = 2.0 * (s.xx * spin.xx + s.yy * spin.yy + s.zz * spin.zz + 2.0 * s.xy * spin.xy);
+        assert!(d.abs() < 1e-12);
+        assert_eq!(spin.zz, 0.0);
+        // A volumetric rate produces no deviator; any rate keeps the trace at zero.
+        let r = Deviator::default().jaumann_rate([[1.0, 0.0], [0.0, 1.0]], 10.0);
+        assert!((r.xx - 20.0 / 3.0).abs() < 1e-12 && (r.zz + 40.0 / 3.0).abs() < 1e-12);
+        let r = s.jaumann_rate([[0.3, -1.2], [0.4, -0.9]], 10.0);
+        assert!((r.xx + r.yy + r.zz).abs() < 1e-12);
     }
 
     #[test]

@@ -1,0 +1,13 @@
+//! swarf: orthogonal metal cutting with smoothed particle hydrodynamics.
+//!
+//! This crate holds the solver and, later, the `swarf` program: the particle state
+//! ([`particles`]), the elasto-plastic solid ([`solid`]), a homogeneous material point for
+//! verification ([`material_point`]), and ParaView output ([`vtk`]).
+
+pub mod material_point;
+pub mod particles;
+pub mod solid;
+pub mod vtk;
+
+pub use particles::Particles;
+pub use solid::{Energies, ExternalForces, NoForces, Solid, SolidParams, StepError, StepInfo};

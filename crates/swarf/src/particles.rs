@@ -1,0 +1,162 @@
+//! Particle state as structure-of-arrays.
+//!
+//! Every per-particle field is declared once, in [`particle_fields!`]; the struct, its
+//! length check and the permutation that re-sorts particles are generated from that one
+//! list, so a field cannot be forgotten when particles are reordered.
+
+use nalgebra::Vector2;
+use swarf_material::Deviator;
+
+/// Bit flags of a particle.
+pub mod flags {
+    /// Position and velocity held at their initial values (a clamped layer).
+    pub const CLAMPED: u8 = 1;
+}
+
+macro_rules! particle_fields {
+    ($( $(#[$doc:meta])* $name:ident : $ty:ty = $default:expr ),* $(,)?) => {
+        /// The state of every particle of a solid body, one `Vec` per field.
+        #[derive(Clone, Debug, Default, PartialEq)]
+        pub struct Particles {
+            $( $(#[$doc])* pub $name: Vec<$ty>, )*
+        }
+
+        impl Particles {
+            /// Appends one particle with every field at its default except those given.
+            fn push_defaults(&mut self) {
+                $( self.$name.push($default); )*
+            }
+
+            /// Panics unless every field has the same length (a caller mistake).
+            pub fn check_lengths(&self) {
+                let n = self.x.len();
+                $( assert_eq!(self.$name.len(), n, concat!("field ", stringify!($name), " has the wrong length")); )*
+            }
+
+            /// Reorders every field: particle `k` after the call is particle `perm[k]` before.
+            pub fn permute(&mut self, perm: &[usize]) {
+                self.check_lengths();
+                assert_eq!(perm.len(), self.len(), "permutation of the wrong length");
+                $( self.$name = perm.iter().map(|&i| self.$name[i].clone()).collect(); )*
+            }
+
+            /// Names of every field, in declaration order.
+            pub const FIELDS: &'static [&'static str] = &[$( stringify!($name) ),*];
+        }
+    };
+}
+
+particle_fields! {
+    /// Position x [m].
+    x: Vector2<f64> = Vector2::zeros(),
+    /// Velocity v [m s⁻¹].
+    v: Vector2<f64> = Vector2::zeros(),
+    /// Density ρ [kg m⁻³].
+    rho: f64 = 0.0,
+    /// Mass m [kg per metre of depth].
+    mass: f64 = 0.0,
+    /// Stress deviator S [Pa].
+    s: Deviator = Deviator::default(),
+    /// Equivalent plastic strain ε_p [–].
+    eps_p: f64 = 0.0,
+    /// Equivalent plastic strain rate ε̇_p of the last step [s⁻¹].
+    eps_dot: f64 = 0.0,
+    /// Temperature T [K].
+    temp: f64 = 0.0,
+    /// Plastic heat source of the last step, χ σ_y ε̇_p [W m⁻³].
+    q_plastic: f64 = 0.0,
+    /// External force on the particle (contact, friction, loads) [N per metre of depth].
+    f_ext: Vector2<f64> = Vector2::zeros(),
+    /// Tangential friction force of the previous step (stick predictor memory) [N m⁻¹].
+    f_fric: Vector2<f64> = Vector2::zeros(),
+    /// Initial position [m]; clamped particles are held there.
+    x0: Vector2<f64> = Vector2::zeros(),
+    /// Bit flags, see [`flags`].
+    flags: u8 = 0,
+    /// Index of the particle at creation: stable through re-sorting.
+    id: u32 = 0,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Appends a particle at rest at `x` with density `rho`, mass `mass` and temperature
+    /// `temp`; returns its index.
+    pub fn push(&mut self, x: Vector2<f64>, rho: f64, mass: f64, temp: f64) -> usize {
+        let i = self.len();
+        self.push_defaults();
+        self.x[i] = x;
+        self.x0[i] = x;
+        self.rho[i] = rho;
+        self.mass[i] = mass;
+        self.temp[i] = temp;
+        self.id[i] = i as u32;
+        i
+    }
+
+    /// True when particle `i` is clamped.
+    #[inline]
+    pub fn is_clamped(&self, i: usize) -> bool {
+        self.flags[i] & flags::CLAMPED != 0
+    }
+
+    /// Heap bytes held by the particle arrays.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let n = self.len();
+        n * (4 * size_of::<Vector2<f64>>() + size_of::<Deviator>() + 7 * size_of::<f64>() + 1 + 4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_moves_every_field() {
+        let mut p = Particles::default();
+        for k in 0..5 {
+            let f = k as f64;
+            let i = p.push(Vector2::new(f, -f), 1.0 + f, 2.0 + f, 3.0 + f);
+            p.v[i] = Vector2::new(10.0 + f, 0.0);
+            p.s[i] = Deviator { xx: f, yy: -f, zz: 0.0, xy: 0.5 * f };
+            p.eps_p[i] = 0.1 * f;
+            p.eps_dot[i] = 100.0 * f;
+            p.q_plastic[i] = 7.0 * f;
+            p.f_ext[i] = Vector2::new(0.0, f);
+            p.f_fric[i] = Vector2::new(f, f);
+            p.x0[i] = Vector2::new(-f, f);
+            p.flags[i] = k as u8;
+        }
+        let before = p.clone();
+        let perm = [3, 0, 4, 1, 2];
+        p.permute(&perm);
+        p.check_lengths();
+        // Each field must be a pure permutation of its old values; a field left in place
+        // would fail, since every field holds distinct values per particle.
+        for (k, &old) in perm.iter().enumerate() {
+            assert_eq!(p.id[k], before.id[old]);
+            assert_eq!(p.x[k], before.x[old]);
+            assert_eq!(p.v[k], before.v[old]);
+            assert_eq!(p.rho[k], before.rho[old]);
+            assert_eq!(p.mass[k], before.mass[old]);
+            assert_eq!(p.s[k], before.s[old]);
+            assert_eq!(p.eps_p[k], before.eps_p[old]);
+            assert_eq!(p.eps_dot[k], before.eps_dot[old]);
+            assert_eq!(p.temp[k], before.temp[old]);
+            assert_eq!(p.q_plastic[k], before.q_plastic[old]);
+            assert_eq!(p.f_ext[k], before.f_ext[old]);
+            assert_eq!(p.f_fric[k], before.f_fric[old]);
+            assert_eq!(p.x0[k], before.x0[old]);
+            assert_eq!(p.flags[k], before.flags[old]);
+        }
+        assert_eq!(Particles::FIELDS.len(), 14, "a new field needs a line in this test");
+    }
+}

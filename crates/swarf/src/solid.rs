@@ -1,0 +1,614 @@
+//! The updated-Lagrangian SPH solver for an elasto-plastic solid in plane strain
+//! (`shared/spec/mechanics.md`).
+//!
+//! Per particle i, with V_j = m_j/ρ_j and ∇W_ij = F r_ji:
+//!
+//! - L_i = Σ_j V_j (v_j − v_i) ⊗ ∇W_ij (optionally times M_i⁻¹), dρ_i/dt = −ρ_i tr L_i;
+//! - p = c0² (ρ − ρ0), σ = S − p I, dS/dt = 2G (D − ⅓ tr D I) + Ω S − S Ω;
+//! - dv_i/dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij I + f_ij⁴ (R_i + R_j)) · ∇W_ij + f_i/m_i;
+//! - dx_i/dt = v_i + ε_X Σ_j (m_j/ρ̄_ij) (v_j − v_i) W_ij.
+//!
+//! Time integration: Monaghan's predictor–corrector form of leapfrog (a midpoint rule):
+//! the state is predicted to the half step with the rates of the previous step, the rates
+//! are evaluated there, and the step is completed from the start-of-step state; then the
+//! radial return and the clamped boundary conditions.
+
+use nalgebra::Vector2;
+use rayon::prelude::*;
+use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cell_sort_permutation};
+use swarf_material::presets::Material;
+use swarf_material::{Deviator, ReturnError, radial_return};
+use swarf_ops::Renormalisation;
+
+use crate::particles::{Particles, flags};
+
+/// Numerical parameters of the solid solver; the same for every case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolidParams {
+    /// Initial particle spacing Δx [m].
+    pub dx: f64,
+    /// Smoothing length over spacing, h/Δx [–].
+    pub h_over_dx: f64,
+    /// Artificial viscosity α, β and η [–].
+    pub av_alpha: f64,
+    /// See `av_alpha`.
+    pub av_beta: f64,
+    /// See `av_alpha`.
+    pub av_eta: f64,
+    /// Artificial-stress factor ε_A [–]; 0 switches artificial stress off.
+    pub artificial_stress: f64,
+    /// Exponent n of f_ij = W(r)/W(Δx) [–].
+    pub artificial_stress_exponent: i32,
+    /// XSPH factor ε_X [–].
+    pub xsph: f64,
+    /// Courant number C_cfl [–].
+    pub cfl: f64,
+    /// Largest time step [s].
+    pub dt_max: f64,
+    /// Speed added to c0 in the Courant limit: the cutting speed, or the largest initial
+    /// particle speed [m s⁻¹].
+    pub speed_ref: f64,
+    /// Randles–Libersky correction of the velocity gradient.
+    pub corrected_velocity_gradient: bool,
+    /// Radial return on (elasto-plastic) or off (elastic).
+    pub plasticity: bool,
+    /// Neighbour-list skin over Δx [–] (a pure speed-up: the lists are identical).
+    pub skin_over_dx: f64,
+    /// A particle outside this box is an instability [m].
+    pub domain_min: Vector2<f64>,
+    /// See `domain_min`.
+    pub domain_max: Vector2<f64>,
+    /// Allowed density range, as fractions of ρ0.
+    pub density_bounds: (f64, f64),
+}
+
+impl SolidParams {
+    /// The parameters of `mechanics.md` for spacing `dx`: h = 1.5 Δx, α = β = 1,
+    /// η = 0.1, ε_A = 0.3 with n = 4, ε_X = 0.5, C_cfl = 0.25, Δt_max = 5e-10 s for
+    /// Δx ≤ 8 µm and 1e-9 s above, density within [0.5, 2] ρ0, an unbounded domain.
+    pub fn standard(dx: f64) -> Self {
+        Self {
+            dx,
+            h_over_dx: 1.5,
+            av_alpha: 1.0,
+            av_beta: 1.0,
+            av_eta: 0.1,
+            artificial_stress: 0.3,
+            artificial_stress_exponent: 4,
+            xsph: 0.5,
+            cfl: 0.25,
+            dt_max: if dx <= 8e-6 { 5e-10 } else { 1e-9 },
+            speed_ref: 0.0,
+            corrected_velocity_gradient: false,
+            plasticity: true,
+            skin_over_dx: 0.2,
+            domain_min: Vector2::repeat(f64::NEG_INFINITY),
+            domain_max: Vector2::repeat(f64::INFINITY),
+            density_bounds: (0.5, 2.0),
+        }
+    }
+
+    /// Smoothing length h [m].
+    pub fn h(&self) -> f64 {
+        self.h_over_dx * self.dx
+    }
+}
+
+/// Cumulative energies of the run, per metre of depth [J m⁻¹].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energies {
+    /// Σ ½ m v².
+    pub kinetic: f64,
+    /// Σ V (S:S / 4G + p² / 2K).
+    pub elastic: f64,
+    /// ∫ Σ V σ_y dε_p: plastic work.
+    pub plastic_work: f64,
+    /// ∫ ½ Σ_ij m_i m_j Π_ij v_ij·∇W_ij dt: dissipated by artificial viscosity.
+    pub viscous: f64,
+    /// ∫ Σ f_i · v_i dt: work of external forces (contact, friction, loads).
+    pub external_work: f64,
+    /// kinetic + elastic + plastic + viscous − external work at t = 0.
+    pub initial_total: f64,
+}
+
+impl Energies {
+    /// kinetic + elastic + plastic + viscous − external work: constant for an exact
+    /// integration (clamped particles do no work, their velocity being held at zero).
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.elastic + self.plastic_work + self.viscous - self.external_work
+    }
+    /// (total − initial total) / scale, with scale the larger of the initial total and
+    /// the energy that went through the system.
+    pub fn drift_rel(&self) -> f64 {
+        let scale = self.initial_total.abs().max(self.external_work.abs()).max(f64::MIN_POSITIVE);
+        (self.total() - self.initial_total) / scale
+    }
+}
+
+/// What went wrong in a step.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StepError {
+    /// The watchdog saw a non-finite value, a density out of bounds or a particle outside
+    /// the domain.
+    #[error("unstable at step {step}, t = {time:.6e} s: particle {particle} {reason}")]
+    Unstable {
+        /// Step number.
+        step: u64,
+        /// Simulated time [s].
+        time: f64,
+        /// The particle's id (its index at creation).
+        particle: u32,
+        /// What was seen.
+        reason: String,
+    },
+    /// The radial return failed for a particle.
+    #[error("radial return failed at step {step}, t = {time:.6e} s, particle {particle}: {source}")]
+    RadialReturn {
+        /// Step number.
+        step: u64,
+        /// Simulated time [s].
+        time: f64,
+        /// The particle's id.
+        particle: u32,
+        /// The failure.
+        source: ReturnError,
+    },
+}
+
+/// What a completed step reports.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// Step number after the step.
+    pub step: u64,
+    /// Simulated time after the step [s].
+    pub time: f64,
+    /// The step taken [s].
+    pub dt: f64,
+    /// True when the neighbour candidates were rebuilt.
+    pub rebuilt: bool,
+}
+
+/// Forces from outside the SPH body (a tool, loads), evaluated at the half step.
+pub trait ExternalForces {
+    /// Writes the force on every particle into `f` [N m⁻¹] from the half-step positions
+    /// and velocities at time `t` [s] with step `dt` [s]; `state` gives access to the
+    /// particle arrays (friction memory, masses).
+    fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles);
+}
+
+/// No external forces.
+pub struct NoForces;
+
+impl ExternalForces for NoForces {
+    fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles) {
+        state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
+    }
+}
+
+/// Rates of the first pass, and the per-particle terms the momentum pass needs.
+#[derive(Clone, Copy, Debug, Default)]
+struct Kinematics {
+    drho: f64,
+    ds: Deviator,
+    dx: Vector2<f64>,
+    /// σ/ρ² as (xx, yy, xy).
+    a: [f64; 3],
+    /// Artificial stress R as (xx, yy, xy).
+    r: [f64; 3],
+    /// Sound speed sqrt(K/ρ).
+    c: f64,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Momentum {
+    dv: Vector2<f64>,
+    /// This particle's half of the artificial-viscosity dissipation rate [W m⁻¹].
+    av_power: f64,
+}
+
+/// The solid solver: particles, parameters, material, and the work arrays of a step.
+pub struct Solid {
+    /// The particle state at the current time.
+    pub p: Particles,
+    /// Numerical parameters.
+    pub params: SolidParams,
+    /// The material of every particle.
+    pub material: Material,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// The time step [s].
+    pub dt: f64,
+    /// Energies so far.
+    pub energy: Energies,
+    /// Adiabatic heating (ρ c_p dT = χ σ_y dε_p) when no thermal model is coupled.
+    pub adiabatic: bool,
+    kernel: CubicSpline<2>,
+    search: NeighbourSearch<2>,
+    nl: NeighbourList<2>,
+    rl: Renormalisation<2>,
+    vol: Vec<f64>,
+    xh: Vec<Vector2<f64>>,
+    vh: Vec<Vector2<f64>>,
+    rhoh: Vec<f64>,
+    sh: Vec<Deviator>,
+    kin: Vec<Kinematics>,
+    mom: Vec<Momentum>,
+    plastic_power: Vec<f64>,
+    w_dx: f64,
+}
+
+impl Solid {
+    /// A solver over `p` (re-sorted by cell for locality), with the time step of
+    /// `mechanics.md` and the rates at t = 0 evaluated for the first predictor.
+    pub fn new(mut p: Particles, material: Material, params: SolidParams) -> Self {
+        p.check_lengths();
+        let kernel = CubicSpline::<2>::new(params.h());
+        let perm = cell_sort_permutation(&p.x, kernel.support_radius());
+        p.permute(&perm);
+        let n = p.len();
+        let c0 = material.elastic.sound_speed();
+        let dt = params.dt_max.min(params.cfl * params.h() / (c0 + params.speed_ref));
+        let mut s = Self {
+            search: NeighbourSearch::new(kernel.support_radius(), params.skin_over_dx * params.dx),
+            w_dx: kernel.w(params.dx),
+            kernel,
+            nl: NeighbourList::new(),
+            rl: Renormalisation::new(),
+            vol: vec![0.0; n],
+            xh: p.x.clone(),
+            vh: p.v.clone(),
+            rhoh: p.rho.clone(),
+            sh: p.s.clone(),
+            kin: vec![Kinematics::default(); n],
+            mom: vec![Momentum::default(); n],
+            plastic_power: vec![0.0; n],
+            p,
+            params,
+            material,
+            time: 0.0,
+            step: 0,
+            dt,
+            energy: Energies::default(),
+            adiabatic: true,
+        };
+        s.rates(&mut NoForces, 0.0);
+        s.measure_energies();
+        s.energy.initial_total = s.energy.total();
+        s
+    }
+
+    /// The kernel in use.
+    pub fn kernel(&self) -> &CubicSpline<2> {
+        &self.kernel
+    }
+
+    /// The neighbour list of the last rate evaluation (half-step positions).
+    pub fn neighbours(&self) -> &NeighbourList<2> {
+        &self.nl
+    }
+
+    /// Heap bytes of the solver's arrays.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let n = self.p.len();
+        self.p.heap_bytes()
+            + self.nl.heap_bytes()
+            + n * (size_of::<f64>() * 3
+                + 2 * size_of::<Vector2<f64>>()
+                + size_of::<Deviator>()
+                + size_of::<Kinematics>()
+                + size_of::<Momentum>()
+                + size_of::<swarf_ops::RlMatrix<2>>())
+    }
+
+    /// One step without external forces.
+    pub fn step(&mut self) -> Result<StepInfo, StepError> {
+        self.step_with(&mut NoForces)
+    }
+
+    /// One step with the external forces of `ext`.
+    pub fn step_with(&mut self, ext: &mut dyn ExternalForces) -> Result<StepInfo, StepError> {
+        let dt = self.dt;
+        // 1. Predict the half step with the rates of the last step.
+        self.predict(0.5 * dt);
+        // 2–3. Neighbours, external forces and rates at the half step.
+        let rebuilt = self.rates(ext, self.time + 0.5 * dt);
+        // 4. Correct from the start-of-step state, return to the yield surface, clamp.
+        self.correct(dt);
+        self.plastic_update(dt)?;
+        self.apply_clamps();
+        self.step += 1;
+        self.time += dt;
+        self.accumulate_energies(dt);
+        self.watchdog()?;
+        Ok(StepInfo { step: self.step, time: self.time, dt, rebuilt })
+    }
+
+    fn predict(&mut self, half: f64) {
+        let p = &self.p;
+        let kin = &self.kin;
+        let mom = &self.mom;
+        (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.sh[..])
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (xh, vh, rh, sh))| {
+                if p.flags[i] & flags::CLAMPED != 0 {
+                    *xh = p.x0[i];
+                    *vh = Vector2::zeros();
+                } else {
+                    *xh = p.x[i] + kin[i].dx * half;
+                    *vh = p.v[i] + mom[i].dv * half;
+                }
+                *rh = p.rho[i] + kin[i].drho * half;
+                *sh = p.s[i].add_scaled(&kin[i].ds, half);
+            });
+    }
+
+    /// Neighbours at the half-step positions, then both passes. Returns whether the
+    /// neighbour candidates were rebuilt.
+    fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64) -> bool {
+        let rebuilt = self.search.update(&self.xh, &self.kernel, Par::Rayon, &mut self.nl);
+        let (mass, rhoh) = (&self.p.mass, &self.rhoh);
+        self.vol.par_iter_mut().enumerate().for_each(|(i, v)| *v = mass[i] / rhoh[i]);
+        if self.params.corrected_velocity_gradient {
+            self.rl.compute(&self.vol, &self.nl, Par::Rayon);
+        }
+        ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
+        self.kinematics_pass();
+        self.momentum_pass();
+        rebuilt
+    }
+
+    fn kinematics_pass(&mut self) {
+        let (nl, vol, vh, rhoh, sh, p) = (&self.nl, &self.vol, &self.vh, &self.rhoh, &self.sh, &self.p);
+        let el = self.material.elastic;
+        let (g, k) = (el.shear_modulus(), el.bulk_modulus());
+        let prm = &self.params;
+        let rl = prm.corrected_velocity_gradient.then_some(&self.rl);
+        self.kin.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
+            let (vi, rho_i) = (vh[i], rhoh[i]);
+            let mut l = nalgebra::Matrix2::<f64>::zeros();
+            let mut xsph = Vector2::zeros();
+            for pr in nl.neighbours(i) {
+                let j = pr.j();
+                let dv = vh[j] - vi;
+                l += dv * (pr.rji * (vol[j] * pr.f)).transpose();
+                xsph += dv * (p.mass[j] / (0.5 * (rho_i + rhoh[j])) * pr.w);
+            }
+            if let Some(rl) = rl {
+                l *= rl.get(i).m_inv_t.transpose();
+            }
+            let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
+            let s = sh[i];
+            let pressure = el.pressure(rho_i);
+            let inv_r2 = 1.0 / (rho_i * rho_i);
+            let sig = [s.xx - pressure, s.yy - pressure, s.xy];
+            out.drho = -rho_i * (la[0][0] + la[1][1]);
+            out.ds = s.jaumann_rate(la, g);
+            out.dx = if p.flags[i] & flags::CLAMPED != 0 { Vector2::zeros() } else { vi + xsph * prm.xsph };
+            out.a = [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2];
+            out.r = artificial_stress(sig, prm.artificial_stress * inv_r2);
+            out.c = (k / rho_i).sqrt();
+        });
+    }
+
+    fn momentum_pass(&mut self) {
+        let (nl, vh, rhoh, kin, p) = (&self.nl, &self.vh, &self.rhoh, &self.kin, &self.p);
+        let prm = &self.params;
+        let h = prm.h();
+        let eta2h2 = prm.av_eta * prm.av_eta * h * h;
+        let inv_wdx = 1.0 / self.w_dx;
+        let use_as = prm.artificial_stress > 0.0;
+        self.mom.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
+            let ki = &kin[i];
+            let (vi, rho_i) = (vh[i], rhoh[i]);
+            let mut acc = Vector2::zeros();
+            let mut power = 0.0;
+            for pr in nl.neighbours(i) {
+                let j = pr.j();
+                let kj = &kin[j];
+                let mut t = [ki.a[0] + kj.a[0], ki.a[1] + kj.a[1], ki.a[2] + kj.a[2]];
+                if use_as {
+                    let fn_ = (pr.w * inv_wdx).powi(prm.artificial_stress_exponent);
+                    for c in 0..3 {
+                        t[c] += fn_ * (ki.r[c] + kj.r[c]);
+                    }
+                }
+                // Artificial viscosity where the pair approaches: v_ij · x_ij < 0.
+                let vij = vi - vh[j];
+                let vx = -vij.dot(&pr.rji);
+                let mut pi = 0.0;
+                if vx < 0.0 {
+                    let mu = h * vx / (pr.r * pr.r + eta2h2);
+                    let cbar = 0.5 * (ki.c + kj.c);
+                    let rbar = 0.5 * (rho_i + rhoh[j]);
+                    pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
+                }
+                t[0] -= pi;
+                t[1] -= pi;
+                let gw = pr.rji * pr.f;
+                let mj = p.mass[j];
+                acc += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
+                power += 0.5 * mj * pi * vij.dot(&gw);
+            }
+            out.dv = acc + p.f_ext[i] / p.mass[i];
+            out.av_power = power * p.mass[i];
+        });
+    }
+
+    fn correct(&mut self, dt: f64) {
+        let (kin, mom) = (&self.kin, &self.mom);
+        let p = &mut self.p;
+        (&mut p.x[..], &mut p.v[..], &mut p.rho[..], &mut p.s[..]).into_par_iter().enumerate().for_each(
+            |(i, (x, v, rho, s))| {
+                *x += kin[i].dx * dt;
+                *v += mom[i].dv * dt;
+                *rho += kin[i].drho * dt;
+                *s = s.add_scaled(&kin[i].ds, dt);
+            },
+        );
+    }
+
+    fn plastic_update(&mut self, dt: f64) -> Result<(), StepError> {
+        let mat = &self.material;
+        let g = mat.elastic.shear_modulus();
+        let jc = mat.johnson_cook;
+        let plastic = self.params.plasticity;
+        let heat_scale = if self.adiabatic { mat.taylor_quinney / mat.specific_heat } else { 0.0 };
+        let chi = mat.taylor_quinney;
+        let p = &mut self.p;
+        let failed = (
+            &mut p.s[..],
+            &mut p.eps_p[..],
+            &mut p.eps_dot[..],
+            &mut p.temp[..],
+            &mut p.q_plastic[..],
+            &mut self.plastic_power[..],
+            &p.rho[..],
+        )
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|(s, eps, rate, temp, q, power, rho)| {
+                if !plastic {
+                    return None;
+                }
+                match radial_return(*s, *eps, *temp, dt, g, &jc) {
+                    Ok(r) => {
+                        *s = s.scaled(r.scale);
+                        *eps += r.d_eps_p;
+                        *rate = r.eps_dot;
+                        // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
+                        let w = r.flow_stress * r.eps_dot;
+                        *q = chi * w;
+                        *power = w / *rho;
+                        *temp += heat_scale * r.flow_stress * r.d_eps_p / *rho;
+                        None
+                    }
+                    Err(e) => Some(e),
+                }
+            })
+            .collect::<Vec<_>>();
+        // Report the first failing particle, whatever the thread count.
+        if let Some((i, e)) = failed.into_iter().enumerate().find_map(|(i, e)| e.map(|e| (i, e))) {
+            return Err(StepError::RadialReturn {
+                step: self.step,
+                time: self.time,
+                particle: self.p.id[i],
+                source: e,
+            });
+        }
+        Ok(())
+    }
+
+    fn apply_clamps(&mut self) {
+        let p = &mut self.p;
+        for i in 0..p.len() {
+            if p.flags[i] & flags::CLAMPED != 0 {
+                p.x[i] = p.x0[i];
+                p.v[i] = Vector2::zeros();
+            }
+        }
+    }
+
+    fn measure_energies(&mut self) {
+        let el = self.material.elastic;
+        let (g, k) = (el.shear_modulus(), el.bulk_modulus());
+        let p = &self.p;
+        let mut kinetic = 0.0;
+        let mut elastic = 0.0;
+        for i in 0..p.len() {
+            kinetic += 0.5 * p.mass[i] * p.v[i].norm_squared();
+            let pr = el.pressure(p.rho[i]);
+            elastic += p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k));
+        }
+        self.energy.kinetic = kinetic;
+        self.energy.elastic = elastic;
+    }
+
+    fn accumulate_energies(&mut self, dt: f64) {
+        let p = &self.p;
+        let mut viscous = 0.0;
+        let mut plastic = 0.0;
+        let mut external = 0.0;
+        for i in 0..p.len() {
+            viscous += self.mom[i].av_power;
+            plastic += self.plastic_power[i] * p.mass[i];
+            external += p.f_ext[i].dot(&self.vh[i]);
+        }
+        self.energy.viscous += viscous * dt;
+        self.energy.plastic_work += plastic * dt;
+        self.energy.external_work += external * dt;
+        self.measure_energies();
+    }
+
+    fn watchdog(&self) -> Result<(), StepError> {
+        let p = &self.p;
+        let prm = &self.params;
+        let rho0 = self.material.elastic.density;
+        let (lo, hi) = (prm.density_bounds.0 * rho0, prm.density_bounds.1 * rho0);
+        for i in 0..p.len() {
+            let reason = if !(p.x[i].iter().all(|c| c.is_finite()) && p.v[i].iter().all(|c| c.is_finite())) {
+                Some(format!("has a non-finite position {:?} or velocity {:?}", p.x[i].as_slice(), p.v[i].as_slice()))
+            } else if !(p.rho[i].is_finite() && p.s[i].is_finite()) {
+                Some(format!("has a non-finite density {} or stress {:?}", p.rho[i], p.s[i]))
+            } else if p.rho[i] < lo || p.rho[i] > hi {
+                Some(format!("has density {:.6e} kg/m³, outside [{lo:.6e}, {hi:.6e}]", p.rho[i]))
+            } else if (0..2).any(|c| p.x[i][c] < prm.domain_min[c] || p.x[i][c] > prm.domain_max[c]) {
+                Some(format!("left the domain at {:?}", p.x[i].as_slice()))
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(StepError::Unstable { step: self.step, time: self.time, particle: p.id[i], reason });
+            }
+        }
+        Ok(())
+    }
+
+    /// The smallest distance between two neighbouring particles of the last step [m].
+    pub fn min_pair_distance(&self) -> f64 {
+        self.nl.pairs().iter().map(|p| p.r).fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Gray, Monaghan & Swift (2001): for each positive principal stress σ' of the in-plane
+/// stress `sig` = (xx, yy, xy), R' = −k σ' with k = ε_A / ρ², rotated back to x, y.
+#[inline]
+fn artificial_stress(sig: [f64; 3], k: f64) -> [f64; 3] {
+    if k == 0.0 {
+        return [0.0; 3];
+    }
+    let mean = 0.5 * (sig[0] + sig[1]);
+    let half_diff = 0.5 * (sig[0] - sig[1]);
+    let rad = (half_diff * half_diff + sig[2] * sig[2]).sqrt();
+    let (s1, s2) = (mean + rad, mean - rad);
+    let r1 = if s1 > 0.0 { -k * s1 } else { 0.0 };
+    let r2 = if s2 > 0.0 { -k * s2 } else { 0.0 };
+    // Principal direction of s1 at angle φ, tan 2φ = 2σ_xy / (σ_xx − σ_yy); any angle
+    // when the stress is isotropic (then r1 = r2).
+    let phi = 0.5 * (2.0 * sig[2]).atan2(sig[0] - sig[1]);
+    let (s, c) = phi.sin_cos();
+    [r1 * c * c + r2 * s * s, r1 * s * s + r2 * c * c, (r1 - r2) * c * s]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn artificial_stress_in_principal_axes() {
+        // Uniaxial tension along x: R_xx = −k σ, nothing else.
+        let r = artificial_stress([2.0, 0.0, 0.0], 0.5);
+        assert!((r[0] + 1.0).abs() < 1e-15 && r[1].abs() < 1e-15 && r[2].abs() < 1e-15);
+        // Compression only: no artificial stress.
+        assert_eq!(artificial_stress([-2.0, -1.0, 0.3], 0.5), [0.0, 0.0, 0.0]);
+        // Pure shear τ: principal stresses ±τ at 45°; R = −k τ e1 ⊗ e1 with e1 = (1, 1)/√2.
+        let r = artificial_stress([0.0, 0.0, 1.0], 1.0);
+        for v in r {
+            assert!((v + 0.5).abs() < 1e-15, "{r:?}");
+        }
+    }
+}
