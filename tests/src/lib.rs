@@ -10,6 +10,7 @@ pub mod cloud;
 pub mod operators;
 pub mod plot;
 pub mod report;
+pub mod solid;
 
 pub use report::{Metric, Report};
 
@@ -31,6 +32,11 @@ pub const SUITES: &[Suite] = &[
     ("laplacian_quadratic_3d", operators::laplacian_quadratic_3d),
     ("gradient_linear_2d", operators::gradient_linear_2d),
     ("laplacian_convergence_2d", operators::laplacian_convergence_2d),
+    ("jaumann_simple_shear", solid::jaumann_simple_shear),
+    ("jc_adiabatic_material_point", solid::jc_adiabatic_material_point),
+    ("elastic_wave_2d", solid::elastic_wave_2d),
+    ("oscillating_plate", solid::oscillating_plate),
+    ("colliding_rings", solid::colliding_rings),
 ];
 
 /// Runs the suites whose names contain `filter` (all with `None`).

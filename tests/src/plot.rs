@@ -85,3 +85,48 @@ pub fn loglog(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Se
     root.present()?;
     Ok(())
 }
+
+/// A plot of `series` on linear axes.
+pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> PlotResult {
+    ensure_font();
+    let finite = |v: &&f64| v.is_finite();
+    let xs: Vec<f64> = series.iter().flat_map(|s| s.x.iter()).filter(finite).copied().collect();
+    let ys: Vec<f64> = series.iter().flat_map(|s| s.y.iter()).filter(finite).copied().collect();
+    if xs.is_empty() {
+        return Err("nothing to plot".into());
+    }
+    let (x0, x1) =
+        (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+    let (mut y0, mut y1) =
+        (ys.iter().copied().fold(f64::INFINITY, f64::min), ys.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+    if y1 <= y0 {
+        y0 -= 1.0;
+        y1 += 1.0;
+    }
+    let pad = 0.05 * (y1 - y0);
+    let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, y0 - pad..y1 + pad)?;
+    chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).label_style(("sans-serif", 16)).draw()?;
+    for (k, s) in series.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).map(|(x, y)| (*x, *y)).collect();
+        chart
+            .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

@@ -1,11 +1,16 @@
 //! The operator verification suites, run as tests: every check of `cargo xtask verify`
 //! holds, and every metric the operator issue names is reported.
 
-use swarf_tests::{Options, run};
+use swarf_tests::{Options, Report, operators};
 
 #[test]
 fn operator_suites_pass_and_report_every_metric() {
-    let report = run(&Options { quick: true, plot_dir: None }, None);
+    let opts = Options { quick: true, plot_dir: None };
+    let mut report = Report::default();
+    operators::laplacian_quadratic_2d(&opts, &mut report);
+    operators::laplacian_quadratic_3d(&opts, &mut report);
+    operators::gradient_linear_2d(&opts, &mut report);
+    operators::laplacian_convergence_2d(&opts, &mut report);
     let failed: Vec<_> = report.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
     assert!(failed.is_empty(), "failed checks: {failed:?}");
     let required: &[(&str, &[&str])] = &[

@@ -1,5 +1,8 @@
 //! `cargo xtask verify [--quick] [--only NAME]` and `cargo xtask bench [--quick]`.
 //!
+//! Bench throughputs are pair interactions per second for the neighbour search and the
+//! operators, particle-steps per second for the solver step.
+//!
 //! Thin drivers over cargo: the verification suites live in the `swarf-tests` crate (so
 //! every check also runs under `cargo test`), the benchmarks are criterion benches in the
 //! crates they measure.
@@ -60,7 +63,7 @@ fn verify(root: &Path, rest: &[String]) -> ExitCode {
 fn bench(root: &Path, rest: &[String]) -> ExitCode {
     let quick = rest.iter().any(|a| a == "--quick");
     let mut cmd = cargo();
-    cmd.current_dir(root).args(["bench", "-p", "swarf-kernel", "-p", "swarf-ops", "--"]);
+    cmd.current_dir(root).args(["bench", "-p", "swarf-kernel", "-p", "swarf-ops", "-p", "swarf", "--"]);
     if quick {
         cmd.args(["--warm-up-time", "1", "--measurement-time", "2", "--sample-size", "10"]);
     }
@@ -119,7 +122,7 @@ fn read_bench(new: &Path) -> Option<(String, Value)> {
 }
 
 fn print_table(report: &Value) {
-    println!("{:<48} {:>14} {:>22}", "benchmark", "mean [ms]", "pair interactions/s");
+    println!("{:<48} {:>14} {:>22}", "benchmark", "mean [ms]", "elements/s");
     if let Some(cases) = report["cases"].as_object() {
         for (name, m) in cases {
             let mean = m["mean_seconds"].as_f64().unwrap_or(f64::NAN) * 1e3;

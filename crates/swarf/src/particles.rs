@@ -101,6 +101,30 @@ impl Particles {
         i
     }
 
+    /// Appends the points of a square lattice of spacing `dx` [m] with `count` points along
+    /// x and y from `origin` that satisfy `keep`, each with mass ρ Δx² (per metre of depth).
+    /// Returns the index range added.
+    pub fn add_lattice(
+        &mut self,
+        origin: Vector2<f64>,
+        count: [usize; 2],
+        dx: f64,
+        rho: f64,
+        temp: f64,
+        keep: impl Fn(Vector2<f64>) -> bool,
+    ) -> std::ops::Range<usize> {
+        let start = self.len();
+        for iy in 0..count[1] {
+            for ix in 0..count[0] {
+                let x = origin + Vector2::new(ix as f64 * dx, iy as f64 * dx);
+                if keep(x) {
+                    self.push(x, rho, rho * dx * dx, temp);
+                }
+            }
+        }
+        start..self.len()
+    }
+
     /// True when particle `i` is clamped.
     #[inline]
     pub fn is_clamped(&self, i: usize) -> bool {

@@ -107,15 +107,21 @@ pub struct Energies {
     pub viscous: f64,
     /// ∫ Σ f_i · v_i dt: work of external forces (contact, friction, loads).
     pub external_work: f64,
+    /// ∫ ½ Σ_ij (v_i − v_j) · F_ij^AS dt: work of the artificial-stress pair forces, which
+    /// derive from no stored energy (Gray, Monaghan & Swift 2001).
+    pub artificial_stress_work: f64,
     /// kinetic + elastic + plastic + viscous − external work at t = 0.
     pub initial_total: f64,
 }
 
 impl Energies {
-    /// kinetic + elastic + plastic + viscous − external work: constant for an exact
-    /// integration (clamped particles do no work, their velocity being held at zero).
+    /// kinetic + elastic + plastic + viscous − external work − artificial-stress work:
+    /// constant for an exact integration (clamped particles do no work, their velocity
+    /// being held at zero).
     pub fn total(&self) -> f64 {
-        self.kinetic + self.elastic + self.plastic_work + self.viscous - self.external_work
+        self.kinetic + self.elastic + self.plastic_work + self.viscous
+            - self.external_work
+            - self.artificial_stress_work
     }
     /// (total − initial total) / scale, with scale the larger of the initial total and
     /// the energy that went through the system.
@@ -205,6 +211,8 @@ struct Momentum {
     dv: Vector2<f64>,
     /// This particle's half of the artificial-viscosity dissipation rate [W m⁻¹].
     av_power: f64,
+    /// This particle's half of the power of the artificial-stress forces [W m⁻¹].
+    as_power: f64,
 }
 
 /// The solid solver: particles, parameters, material, and the work arrays of a step.
@@ -407,18 +415,23 @@ impl Solid {
             let (vi, rho_i) = (vh[i], rhoh[i]);
             let mut acc = Vector2::zeros();
             let mut power = 0.0;
+            let mut as_power = 0.0;
             for pr in nl.neighbours(i) {
                 let j = pr.j();
                 let kj = &kin[j];
                 let mut t = [ki.a[0] + kj.a[0], ki.a[1] + kj.a[1], ki.a[2] + kj.a[2]];
+                let vij = vi - vh[j];
+                let gw = pr.rji * pr.f;
                 if use_as {
                     let fn_ = (pr.w * inv_wdx).powi(prm.artificial_stress_exponent);
+                    let r = [fn_ * (ki.r[0] + kj.r[0]), fn_ * (ki.r[1] + kj.r[1]), fn_ * (ki.r[2] + kj.r[2])];
                     for c in 0..3 {
-                        t[c] += fn_ * (ki.r[c] + kj.r[c]);
+                        t[c] += r[c];
                     }
+                    let f = Vector2::new(r[0] * gw.x + r[2] * gw.y, r[2] * gw.x + r[1] * gw.y);
+                    as_power += 0.5 * p.mass[j] * vij.dot(&f);
                 }
                 // Artificial viscosity where the pair approaches: v_ij · x_ij < 0.
-                let vij = vi - vh[j];
                 let vx = -vij.dot(&pr.rji);
                 let mut pi = 0.0;
                 if vx < 0.0 {
@@ -429,13 +442,13 @@ impl Solid {
                 }
                 t[0] -= pi;
                 t[1] -= pi;
-                let gw = pr.rji * pr.f;
                 let mj = p.mass[j];
                 acc += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
                 power += 0.5 * mj * pi * vij.dot(&gw);
             }
             out.dv = acc + p.f_ext[i] / p.mass[i];
             out.av_power = power * p.mass[i];
+            out.as_power = as_power * p.mass[i];
         });
     }
 
@@ -533,14 +546,17 @@ impl Solid {
         let mut viscous = 0.0;
         let mut plastic = 0.0;
         let mut external = 0.0;
+        let mut art = 0.0;
         for i in 0..p.len() {
             viscous += self.mom[i].av_power;
+            art += self.mom[i].as_power;
             plastic += self.plastic_power[i] * p.mass[i];
             external += p.f_ext[i].dot(&self.vh[i]);
         }
         self.energy.viscous += viscous * dt;
         self.energy.plastic_work += plastic * dt;
         self.energy.external_work += external * dt;
+        self.energy.artificial_stress_work += art * dt;
         self.measure_energies();
     }
 
@@ -566,6 +582,34 @@ impl Solid {
             }
         }
         Ok(())
+    }
+
+    /// Writes the current state as one frame of `series`: velocity, density, pressure,
+    /// von Mises stress, plastic strain, temperature, id and flags.
+    pub fn write_frame(&self, series: &mut crate::vtk::VtuSeries) -> std::io::Result<std::path::PathBuf> {
+        use crate::vtk::Field;
+        let p = &self.p;
+        let el = self.material.elastic;
+        let x: Vec<[f64; 2]> = p.x.iter().map(|v| [v.x, v.y]).collect();
+        let v: Vec<[f64; 2]> = p.v.iter().map(|v| [v.x, v.y]).collect();
+        let pressure: Vec<f64> = p.rho.iter().map(|&r| el.pressure(r)).collect();
+        let vm: Vec<f64> = p.s.iter().map(|s| s.von_mises()).collect();
+        let id: Vec<i32> = p.id.iter().map(|&i| i as i32).collect();
+        let fl: Vec<i32> = p.flags.iter().map(|&f| f as i32).collect();
+        series.write(
+            self.time,
+            &x,
+            &[
+                Field::Vector("velocity", &v),
+                Field::Scalar("density", &p.rho),
+                Field::Scalar("pressure", &pressure),
+                Field::Scalar("von_mises", &vm),
+                Field::Scalar("plastic_strain", &p.eps_p),
+                Field::Scalar("temperature", &p.temp),
+                Field::Int("id", &id),
+                Field::Int("flags", &fl),
+            ],
+        )
     }
 
     /// The smallest distance between two neighbouring particles of the last step [m].

@@ -1,0 +1,105 @@
+//! The solid solver: conservation, determinism, the watchdog, and the fast verification
+//! suites as tests.
+
+use nalgebra::Vector2;
+use swarf::{Particles, Solid, SolidParams, StepError};
+use swarf_kernel::lattice::SplitMix64;
+use swarf_material::Deviator;
+use swarf_material::presets;
+use swarf_tests::{Options, Report};
+
+/// A 30 × 20 block of Ti6Al4V on a jittered lattice with random velocities and stresses.
+fn block(seed: u64) -> (Particles, f64) {
+    let dx = 10e-6;
+    let mat = presets::ti6al4v();
+    let mut p = Particles::default();
+    p.add_lattice(Vector2::zeros(), [30, 20], dx, mat.elastic.density, 300.0, |_| true);
+    let mut rng = SplitMix64::new(seed);
+    for i in 0..p.len() {
+        p.x[i] += Vector2::new(rng.symmetric(), rng.symmetric()) * 0.1 * dx;
+        p.v[i] = Vector2::new(rng.symmetric(), rng.symmetric()) * 5.0;
+        p.rho[i] *= 1.0 + 1e-3 * rng.symmetric();
+        let (a, b, c) = (rng.symmetric(), rng.symmetric(), rng.symmetric());
+        p.s[i] = Deviator { xx: 3e8 * a, yy: 3e8 * b, zz: -3e8 * (a + b), xy: 2e8 * c };
+    }
+    (p, dx)
+}
+
+#[test]
+fn pair_forces_conserve_momentum_to_round_off() {
+    let (p, dx) = block(1);
+    let mut solid = Solid::new(p, presets::ti6al4v(), SolidParams::standard(dx));
+    let momentum = |s: &Solid| -> Vector2<f64> { (0..s.p.len()).map(|i| s.p.v[i] * s.p.mass[i]).sum() };
+    let scale: f64 = (0..solid.p.len()).map(|i| solid.p.v[i].norm() * solid.p.mass[i]).sum();
+    let before = momentum(&solid);
+    for _ in 0..50 {
+        solid.step().unwrap();
+    }
+    let err = (momentum(&solid) - before).norm() / scale;
+    assert!(err < 1e-13, "momentum changed by {err:e} of Σ m|v|");
+    assert!(solid.p.eps_p.iter().any(|&e| e > 0.0), "the random stresses should yield somewhere");
+}
+
+#[test]
+fn results_identical_on_one_and_two_threads() {
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
+            let (p, dx) = block(2);
+            let mut solid = Solid::new(p, presets::ti6al4v(), SolidParams::standard(dx));
+            for _ in 0..40 {
+                solid.step().unwrap();
+            }
+            (solid.p.clone(), solid.energy)
+        })
+    };
+    let (a, ea) = run(1);
+    let (b, eb) = run(2);
+    assert!(a == b, "particle state differs between 1 and 2 threads");
+    assert_eq!(ea, eb);
+}
+
+#[test]
+fn watchdog_stops_an_unstable_run_with_step_and_particle() {
+    let (p, dx) = block(3);
+    let mut solid = Solid::new(p, presets::ti6al4v(), SolidParams::standard(dx));
+    // A time step far above the Courant limit.
+    solid.dt *= 160.0;
+    let mut err = None;
+    for _ in 0..200 {
+        if let Err(e) = solid.step() {
+            err = Some(e);
+            break;
+        }
+    }
+    match err {
+        Some(StepError::Unstable { step, particle, ref reason, .. }) => {
+            assert!(step < 200 && (particle as usize) < 600, "{reason}");
+            let text = err.unwrap().to_string();
+            assert!(text.contains("unstable at step") && text.contains("particle"), "{text}");
+        }
+        other => panic!("expected the watchdog to fire, got {other:?}"),
+    }
+}
+
+#[test]
+fn fast_solid_suites_pass() {
+    let opts = Options { quick: true, plot_dir: None };
+    let mut r = Report::default();
+    swarf_tests::solid::jaumann_simple_shear(&opts, &mut r);
+    swarf_tests::solid::jc_adiabatic_material_point(&opts, &mut r);
+    swarf_tests::solid::elastic_wave_2d(&opts, &mut r);
+    let failed: Vec<_> = r.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
+    assert!(failed.is_empty(), "{failed:?}");
+    for m in ["s12_over_g_at_gamma_0_5", "s11_over_g_at_gamma_0_5", "s12_over_g_at_gamma_1"] {
+        assert!(r.value("jaumann_simple_shear", m).is_finite());
+    }
+    for m in [
+        "von_mises_mpa_at_eps_p_0_5",
+        "temperature_k_at_eps_p_0_5",
+        "von_mises_mpa_at_eps_p_1",
+        "temperature_k_at_eps_p_1",
+    ] {
+        assert!(r.value("jc_adiabatic_material_point", m).is_finite());
+    }
+    assert!(r.value("elastic_wave_2d", "p_wave_speed_rel_error") < 0.02);
+}
