@@ -63,7 +63,7 @@ fn verify(root: &Path, rest: &[String]) -> ExitCode {
 fn bench(root: &Path, rest: &[String]) -> ExitCode {
     let quick = rest.iter().any(|a| a == "--quick");
     let mut cmd = cargo();
-    cmd.current_dir(root).args(["bench", "-p", "swarf-kernel", "-p", "swarf-ops", "-p", "swarf", "--"]);
+    cmd.current_dir(root).args(["bench", "--benches", "-p", "swarf-kernel", "-p", "swarf-ops", "-p", "swarf", "--"]);
     if quick {
         cmd.args(["--warm-up-time", "1", "--measurement-time", "2", "--sample-size", "10"]);
     }

@@ -245,6 +245,7 @@ pub struct Solid {
     kin: Vec<Kinematics>,
     mom: Vec<Momentum>,
     plastic_power: Vec<f64>,
+    failed: Vec<bool>,
     w_dx: f64,
 }
 
@@ -273,6 +274,7 @@ impl Solid {
             kin: vec![Kinematics::default(); n],
             mom: vec![Momentum::default(); n],
             plastic_power: vec![0.0; n],
+            failed: vec![false; n],
             p,
             params,
             material,
@@ -473,20 +475,22 @@ impl Solid {
         let heat_scale = if self.adiabatic { mat.taylor_quinney / mat.specific_heat } else { 0.0 };
         let chi = mat.taylor_quinney;
         let p = &mut self.p;
-        let failed = (
+        (
             &mut p.s[..],
             &mut p.eps_p[..],
             &mut p.eps_dot[..],
             &mut p.temp[..],
             &mut p.q_plastic[..],
             &mut self.plastic_power[..],
+            &mut self.failed[..],
             &p.rho[..],
         )
             .into_par_iter()
             .with_min_len(256)
-            .map(|(s, eps, rate, temp, q, power, rho)| {
+            .for_each(|(s, eps, rate, temp, q, power, failed, rho)| {
+                *failed = false;
                 if !plastic {
-                    return None;
+                    return;
                 }
                 match radial_return(*s, *eps, *temp, dt, g, &jc) {
                     Ok(r) => {
@@ -498,20 +502,17 @@ impl Solid {
                         *q = chi * w;
                         *power = w / *rho;
                         *temp += heat_scale * r.flow_stress * r.d_eps_p / *rho;
-                        None
                     }
-                    Err(e) => Some(e),
+                    // The trial state is kept, so the error can be reproduced below.
+                    Err(_) => *failed = true,
                 }
-            })
-            .collect::<Vec<_>>();
-        // Report the first failing particle, whatever the thread count.
-        if let Some((i, e)) = failed.into_iter().enumerate().find_map(|(i, e)| e.map(|e| (i, e))) {
-            return Err(StepError::RadialReturn {
-                step: self.step,
-                time: self.time,
-                particle: self.p.id[i],
-                source: e,
             });
+        // Report the first failing particle, whatever the thread count.
+        if let Some(i) = self.failed.iter().position(|&f| f) {
+            let p = &self.p;
+            let source = radial_return(p.s[i], p.eps_p[i], p.temp[i], dt, g, &jc)
+                .expect_err("the radial return is deterministic: it failed here a moment ago");
+            return Err(StepError::RadialReturn { step: self.step, time: self.time, particle: p.id[i], source });
         }
         Ok(())
     }
