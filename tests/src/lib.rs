@@ -11,6 +11,7 @@ pub mod operators;
 pub mod plot;
 pub mod report;
 pub mod solid;
+pub mod thermal;
 
 pub use report::{Metric, Report};
 
@@ -37,6 +38,10 @@ pub const SUITES: &[Suite] = &[
     ("elastic_wave_2d", solid::elastic_wave_2d),
     ("oscillating_plate", solid::oscillating_plate),
     ("colliding_rings", solid::colliding_rings),
+    ("heat_plate_dirichlet", thermal::heat_plate_dirichlet),
+    ("heat_free_surface_insulated", thermal::heat_free_surface_insulated),
+    ("heat_square_convective", thermal::heat_square_convective),
+    ("radiation_lumped", thermal::radiation_lumped),
 ];
 
 /// Runs the suites whose names contain `filter` (all with `None`).

@@ -1,0 +1,139 @@
+//! Thermal boundary conditions. Each adds into the dT/dt array of the particles it acts on.
+
+/// The Stefan–Boltzmann constant as `cases.md` gives it [W m⁻² K⁻⁴].
+pub const STEFAN_BOLTZMANN: f64 = 5.67e-8;
+
+/// A heat flux leaving an open surface, q(T_s) [W m⁻²].
+pub trait SurfaceFlux: Sync {
+    /// q at surface temperature `t` [K].
+    fn flux(&self, t: f64) -> f64;
+}
+
+/// Newton cooling q = h_c (T_s − T∞).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Convection {
+    /// Convection coefficient h_c [W m⁻² K⁻¹].
+    pub h: f64,
+    /// Ambient temperature T∞ [K].
+    pub ambient: f64,
+}
+
+impl SurfaceFlux for Convection {
+    #[inline]
+    fn flux(&self, t: f64) -> f64 {
+        self.h * (t - self.ambient)
+    }
+}
+
+/// Grey-body radiation q = ε σ_SB (T_s⁴ − T∞⁴).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Radiation {
+    /// Emissivity ε [–].
+    pub emissivity: f64,
+    /// Stefan–Boltzmann constant [W m⁻² K⁻⁴].
+    pub sigma: f64,
+    /// Ambient temperature T∞ [K].
+    pub ambient: f64,
+}
+
+impl SurfaceFlux for Radiation {
+    #[inline]
+    fn flux(&self, t: f64) -> f64 {
+        self.emissivity * self.sigma * (t.powi(4) - self.ambient.powi(4))
+    }
+}
+
+/// The sum of two surface fluxes (convection + radiation in the enhanced model).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceSum<A, B>(pub A, pub B);
+
+impl<A: SurfaceFlux, B: SurfaceFlux> SurfaceFlux for SurfaceSum<A, B> {
+    #[inline]
+    fn flux(&self, t: f64) -> f64 {
+        self.0.flux(t) + self.1.flux(t)
+    }
+}
+
+/// The surface area a particle of a 2D body represents, per metre of depth [m]: its
+/// spacing Δx (the rule of `thermal.md`, Δx^(d−1)).
+#[inline]
+pub fn surface_area_2d(dx: f64) -> f64 {
+    dx
+}
+
+/// Adds −q(T_i) A_i / (V_i ρ_i c_p,i) to `rate[i]` for every particle with `open[i]`,
+/// and returns the total power lost, Σ q A_i [W m⁻¹].
+pub fn add_surface_loss(
+    flux: &(impl SurfaceFlux + ?Sized),
+    open: &[bool],
+    area: &[f64],
+    vol: &[f64],
+    rho_cp: &[f64],
+    t: &[f64],
+    rate: &mut [f64],
+) -> f64 {
+    let mut total = 0.0;
+    for i in 0..rate.len() {
+        if open[i] {
+            let loss = flux.flux(t[i]) * area[i];
+            rate[i] -= loss / (vol[i] * rho_cp[i]);
+            total += loss;
+        }
+    }
+    total
+}
+
+/// A prescribed temperature on flagged particles: their rate is zeroed and their
+/// temperature reset; the heat this removes is counted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dirichlet {
+    /// The held temperature [K].
+    pub value: f64,
+}
+
+impl Dirichlet {
+    /// Sets `rate[i]` = 0 for the flagged particles.
+    pub fn hold_rate(&self, fixed: &[bool], rate: &mut [f64]) {
+        for (r, &f) in rate.iter_mut().zip(fixed) {
+            if f {
+                *r = 0.0;
+            }
+        }
+    }
+
+    /// Resets the flagged particles to the held value; returns the heat removed,
+    /// Σ m c_p (T_i − value) [J m⁻¹], with `heat_capacity[i]` = m_i c_p,i.
+    pub fn reset(&self, fixed: &[bool], heat_capacity: &[f64], t: &mut [f64]) -> f64 {
+        let mut removed = 0.0;
+        for i in 0..t.len() {
+            if fixed[i] {
+                removed += heat_capacity[i] * (t[i] - self.value);
+                t[i] = self.value;
+            }
+        }
+        removed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fluxes_and_their_sum() {
+        let c = Convection { h: 50.0, ambient: 300.0 };
+        let r = Radiation { emissivity: 0.3, sigma: STEFAN_BOLTZMANN, ambient: 300.0 };
+        assert_eq!(c.flux(400.0), 5000.0);
+        assert!((r.flux(1000.0) - 0.3 * 5.67e-8 * (1e12 - 8.1e9)).abs() < 1e-6);
+        assert_eq!(SurfaceSum(c, r).flux(300.0), 0.0);
+        let mut rate = vec![0.0; 3];
+        let lost =
+            add_surface_loss(&c, &[true, false, true], &[1e-3; 3], &[1e-6; 3], &[2.0; 3], &[400.0; 3], &mut rate);
+        assert_eq!(lost, 10.0);
+        assert_eq!(rate, vec![-5000.0 * 1e-3 / 2e-6, 0.0, -5000.0 * 1e-3 / 2e-6]);
+        let d = Dirichlet { value: 300.0 };
+        let mut t = vec![310.0, 320.0];
+        assert_eq!(d.reset(&[true, false], &[2.0, 2.0], &mut t), 20.0);
+        assert_eq!(t, vec![300.0, 320.0]);
+    }
+}

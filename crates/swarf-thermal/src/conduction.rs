@@ -1,0 +1,155 @@
+//! The conduction rate ∇·(k∇T) of a particle set under either thermal model.
+
+use swarf_kernel::{NeighbourList, Par, Vector};
+use swarf_ops::{
+    FmfsCorrection, Renormalisation, brookshaw_div_k_grad, corrected_gradient, fmfs_laplacian, surface_indicator,
+};
+
+/// Which Laplacian a particle set uses (`thermal.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ThermalModel {
+    /// Brookshaw's heat-flux form everywhere (harmonic-mean k).
+    Reference,
+    /// FMFS at interior particles (λ ≥ λ_s, and a well-conditioned correction),
+    /// Brookshaw at surface particles.
+    Enhanced,
+}
+
+/// The explicit stability limit Δt_th = 0.1 ρ c_p h² / k [s], the smallest over particles
+/// with `rho_cp[i]` = ρ c_p [J m⁻³ K⁻¹] and `k[i]` [W m⁻¹ K⁻¹].
+pub fn thermal_step_limit(rho_cp: &[f64], k: &[f64], h: f64) -> f64 {
+    rho_cp.iter().zip(k).filter(|(_, k)| **k > 0.0).map(|(c, k)| 0.1 * c * h * h / k).fold(f64::INFINITY, f64::min)
+}
+
+/// Work arrays and the surface detection of one particle set.
+#[derive(Clone, Debug)]
+pub struct Conduction<const D: usize> {
+    /// Surface threshold λ_s.
+    pub lambda_s: f64,
+    rl: Renormalisation<D>,
+    fm: FmfsCorrection<D>,
+    lambda: Vec<f64>,
+    surface: Vec<bool>,
+    /// Surface particles whose temperature is held (Dirichlet): they are no seam.
+    held: Vec<bool>,
+    fmfs_used: Vec<bool>,
+    grad: Vec<Vector<D>>,
+    lap: Vec<f64>,
+}
+
+impl<const D: usize> Conduction<D> {
+    /// Empty work arrays with surface threshold `lambda_s` (0.75 in `operators.md`).
+    pub fn new(lambda_s: f64) -> Self {
+        Self {
+            lambda_s,
+            rl: Renormalisation::new(),
+            fm: FmfsCorrection::new(),
+            lambda: Vec::new(),
+            surface: Vec::new(),
+            held: Vec::new(),
+            fmfs_used: Vec::new(),
+            grad: Vec::new(),
+            lap: Vec::new(),
+        }
+    }
+
+    /// Randles–Libersky matrices, λ and the surface flags from `nl`, which must hold
+    /// neighbours of the same body only; with `fmfs` also the FMFS corrections.
+    pub fn update_geometry(&mut self, vol: &[f64], nl: &NeighbourList<D>, fmfs: bool, par: Par) {
+        let n = nl.len();
+        self.rl.compute(vol, nl, par);
+        self.lambda.resize(n, 0.0);
+        surface_indicator(&self.rl, par, &mut self.lambda);
+        self.surface.clear();
+        self.surface.extend(self.lambda.iter().map(|&l| l < self.lambda_s));
+        if fmfs {
+            self.fm.compute(vol, nl, &self.rl, par);
+        }
+        self.grad.resize(n, Vector::<D>::zeros());
+        self.lap.resize(n, 0.0);
+    }
+
+    /// Marks the particles whose temperature is prescribed (Dirichlet). A held surface
+    /// particle is a boundary value, not an open surface: its neighbours may use FMFS.
+    pub fn set_held(&mut self, held: &[bool]) {
+        self.held.clear();
+        self.held.extend_from_slice(held);
+    }
+
+    /// λ of every particle (after [`update_geometry`](Self::update_geometry)).
+    pub fn lambda(&self) -> &[f64] {
+        &self.lambda
+    }
+    /// Surface flags λ < λ_s.
+    pub fn surface(&self) -> &[bool] {
+        &self.surface
+    }
+
+    /// True where the enhanced model uses FMFS.
+    #[inline]
+    pub fn uses_fmfs(&self, i: usize) -> bool {
+        !self.surface[i] && self.fm.is_well_conditioned(i)
+    }
+
+    /// Writes ∇·(k∇T) [W m⁻³] of every particle into `out`.
+    pub fn div_k_grad(
+        &mut self,
+        model: ThermalModel,
+        t: &[f64],
+        k: &[f64],
+        vol: &[f64],
+        nl: &NeighbourList<D>,
+        par: Par,
+        out: &mut [f64],
+    ) {
+        brookshaw_div_k_grad(t, k, vol, nl, par, out);
+        if model == ThermalModel::Enhanced {
+            corrected_gradient(t, vol, nl, &self.rl, par, &mut self.grad);
+            fmfs_laplacian(t, &self.grad, vol, nl, &self.fm, par, &mut self.lap);
+            let (surface, held) = (&self.surface, &self.held);
+            let open = |j: usize| surface[j] && !held.get(j).copied().unwrap_or(false);
+            // FMFS of T times k_i holds where k is uniform over the support; next to another
+            // material the harmonic-mean flux form keeps the interface. A particle with an
+            // open-surface neighbour keeps Brookshaw too, so that open surfaces exchange heat
+            // only through the pairwise-conservative form.
+            self.fmfs_used.clear();
+            self.fmfs_used.extend((0..out.len()).map(|i| {
+                self.fm.is_well_conditioned(i)
+                    && !surface[i]
+                    && nl.neighbours(i).iter().all(|p| k[p.j()] == k[i] && !open(p.j()))
+            }));
+            // FMFS is not in flux form: where it replaces Brookshaw (which conserves heat
+            // pairwise) the total Σ V_i ∇·(k∇T)_i picks up Σ V_i (F_i − B_i), a leak of the
+            // order of the truncation error. Return it through the FMFS particles that border
+            // Brookshaw ones (the inner seam), in proportion to their volume, so that
+            // conduction conserves heat to round-off. Particles next to a held (Dirichlet)
+            // particle take no part: the heat a Dirichlet layer removes is counted by its
+            // reset, and Brookshaw's value there is the inaccurate one.
+            let used = &self.fmfs_used;
+            let near_held = |i: usize| nl.neighbours(i).iter().any(|p| held.get(p.j()).copied().unwrap_or(false));
+            let in_seam = |i: usize| used[i] && !near_held(i) && nl.neighbours(i).iter().any(|p| !used[p.j()]);
+            let mut imbalance = 0.0;
+            let mut seam_vol = 0.0;
+            for i in 0..out.len() {
+                if used[i] {
+                    let f = k[i] * self.lap[i];
+                    if !near_held(i) {
+                        imbalance += vol[i] * (f - out[i]);
+                    }
+                    out[i] = f;
+                    if in_seam(i) {
+                        seam_vol += vol[i];
+                    }
+                }
+            }
+            if seam_vol > 0.0 {
+                let c = imbalance / seam_vol;
+                for i in 0..out.len() {
+                    if in_seam(i) {
+                        out[i] -= c;
+                    }
+                }
+            }
+        }
+    }
+}

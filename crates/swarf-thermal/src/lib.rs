@@ -1,0 +1,25 @@
+//! Heat conduction on particles (`shared/spec/thermal.md`):
+//!
+//! ρ c_p dT/dt = ∇·(k ∇T) + Q_plast + Q_fric + Q_surf.
+//!
+//! - [`ThermalModel`]: the reference model (Brookshaw everywhere, open surfaces insulated)
+//!   and the enhanced model (FMFS at interior particles, λ ≥ λ_s; Brookshaw at surface
+//!   particles; convection and radiation from open surface particles);
+//! - boundary conditions as distinct types that add into the same dT/dt array
+//!   ([`Convection`], [`Radiation`], [`SurfaceSum`], [`Dirichlet`]);
+//! - heat sources ([`plastic_heat`], [`frictional_heat`]);
+//! - [`Conduction`]: the conduction rate of a particle set, for either model;
+//! - [`HeatSolver`]: a standalone explicit integrator for conduction on a fixed cloud (the
+//!   verification problems); the solid solver couples [`Conduction`] into its own step.
+
+mod boundary;
+mod conduction;
+mod solver;
+mod sources;
+
+pub use boundary::{
+    Convection, Dirichlet, Radiation, STEFAN_BOLTZMANN, SurfaceFlux, SurfaceSum, add_surface_loss, surface_area_2d,
+};
+pub use conduction::{Conduction, ThermalModel, thermal_step_limit};
+pub use solver::{HeatAudit, HeatSolver};
+pub use sources::{frictional_heat, plastic_heat};

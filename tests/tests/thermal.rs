@@ -1,0 +1,128 @@
+//! Thermal model: surface detection, conservation, the step limit, and the fast suites.
+
+use swarf_kernel::lattice::{SplitMix64, lattice};
+use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, Vector};
+use swarf_tests::{Options, Report};
+use swarf_thermal::{Conduction, HeatSolver, ThermalModel, thermal_step_limit};
+
+type V2 = Vector<2>;
+
+fn conduction(x: &[V2], dx: f64) -> (NeighbourList<2>, Vec<f64>, Conduction<2>) {
+    let kernel = CubicSpline::<2>::new(1.5 * dx);
+    let mut search = NeighbourSearch::new(kernel.support_radius(), 0.0);
+    let mut nl = NeighbourList::new();
+    search.update(x, &kernel, Par::Rayon, &mut nl);
+    let vol = vec![dx * dx; x.len()];
+    let mut c = Conduction::new(0.75);
+    c.update_geometry(&vol, &nl, true, Par::Rayon);
+    (nl, vol, c)
+}
+
+#[test]
+fn surface_detection_finds_exactly_the_outer_layer_of_a_square() {
+    // Uniform only: on a perturbed square the λ test alone flags some second-layer
+    // particles (λ = 0.744 seen at ±10 % Δx); exactness there needs Marrone's second step,
+    // which is not built yet. The perturbed case is checked below for no misses.
+    for jitter in [0.0] {
+        let n = 25;
+        let dx = 1.0 / (n - 1) as f64;
+        let mut x = lattice([n, n], dx, V2::zeros());
+        let mut rng = SplitMix64::new(3);
+        for p in x.iter_mut() {
+            *p += V2::new(rng.symmetric(), rng.symmetric()) * (jitter * dx);
+        }
+        let (_, _, c) = conduction(&x, dx);
+        for k in 0..n * n {
+            let (ix, iy) = (k % n, k / n);
+            let outer = ix == 0 || iy == 0 || ix == n - 1 || iy == n - 1;
+            assert_eq!(c.surface()[k], outer, "jitter {jitter}: particle ({ix}, {iy}) λ = {}", c.lambda()[k]);
+        }
+    }
+}
+
+#[test]
+fn surface_detection_misses_no_outer_particle_of_a_perturbed_square() {
+    let n = 25;
+    let dx = 1.0 / (n - 1) as f64;
+    let mut x = lattice([n, n], dx, V2::zeros());
+    let mut rng = SplitMix64::new(3);
+    for p in x.iter_mut() {
+        *p += V2::new(rng.symmetric(), rng.symmetric()) * (0.1 * dx);
+    }
+    let (_, _, c) = conduction(&x, dx);
+    for k in 0..n * n {
+        let (ix, iy) = (k % n, k / n);
+        let layer = ix.min(iy).min(n - 1 - ix).min(n - 1 - iy);
+        if layer == 0 {
+            assert!(c.surface()[k], "outer particle ({ix}, {iy}) missed, λ = {}", c.lambda()[k]);
+        } else if layer >= 2 {
+            assert!(!c.surface()[k], "particle ({ix}, {iy}) in layer {layer} flagged, λ = {}", c.lambda()[k]);
+        }
+    }
+}
+
+#[test]
+fn surface_detection_finds_every_exposed_particle_of_a_disc_with_a_hole() {
+    let dx = 0.02;
+    let (ri, ro) = (0.3, 1.0);
+    let n = (2.0 * ro / dx) as usize + 1;
+    let inside = |p: V2| (ri..=ro).contains(&p.norm());
+    let x: Vec<V2> = lattice([n, n], dx, V2::repeat(-ro)).into_iter().filter(|p| inside(*p)).collect();
+    let (_, _, c) = conduction(&x, dx);
+    // Exposed: a lattice neighbour (±Δx along an axis) is missing.
+    let mut exposed = 0;
+    let mut flagged_inside = 0;
+    for (i, p) in x.iter().enumerate() {
+        let open =
+            [V2::new(dx, 0.0), V2::new(-dx, 0.0), V2::new(0.0, dx), V2::new(0.0, -dx)].iter().any(|d| !inside(p + d));
+        if open {
+            exposed += 1;
+            assert!(c.surface()[i], "exposed particle at {p:?} not flagged, λ = {}", c.lambda()[i]);
+        } else if c.surface()[i] {
+            flagged_inside += 1;
+            // A curved lattice boundary has a ragged second layer, part of which the λ test
+            // flags too; nothing deeper.
+            let depth = (ro - p.norm()).min(p.norm() - ri);
+            assert!(depth < 2.0 * dx, "particle at {p:?}, {depth:.3} from the boundary, flagged");
+        }
+    }
+    assert!(exposed > 100 && flagged_inside < exposed);
+}
+
+#[test]
+fn conduction_between_two_materials_conserves_heat_to_round_off() {
+    let n = 30;
+    let dx = 1.0 / (n - 1) as f64;
+    let x = lattice([n, n], dx, V2::zeros());
+    let (nl, vol, mut c) = conduction(&x, dx);
+    let k: Vec<f64> = x.iter().map(|p| if p.x < 0.5 { 88.0 } else { 7.3 }).collect();
+    let t: Vec<f64> = x.iter().map(|p| 300.0 + 500.0 * (3.0 * p.x).sin() * p.y * p.y).collect();
+    for model in [ThermalModel::Reference, ThermalModel::Enhanced] {
+        let mut out = vec![0.0; x.len()];
+        c.div_k_grad(model, &t, &k, &vol, &nl, Par::Rayon, &mut out);
+        let total: f64 = out.iter().zip(&vol).map(|(o, v)| o * v).sum();
+        let scale: f64 = out.iter().zip(&vol).map(|(o, v)| (o * v).abs()).sum();
+        assert!(total.abs() < 1e-13 * scale, "{model:?}: Σ V ∇·(k∇T) = {total:e} of {scale:e}");
+    }
+}
+
+#[test]
+fn the_thermal_step_limit_is_honoured() {
+    let dx = 1e-5;
+    let h = 1.5 * dx;
+    let (k, rho_cp) = (7.3, 4430.0 * 580.0);
+    assert_eq!(thermal_step_limit(&[rho_cp, 1e9], &[k, 1.0], h), 0.1 * rho_cp * h * h / k);
+    let x = lattice([5, 5], dx, V2::zeros());
+    let s = HeatSolver::new(x, dx, k, rho_cp, vec![300.0; 25], ThermalModel::Reference);
+    assert!(s.dt <= 0.1 * rho_cp * h * h / k);
+}
+
+#[test]
+fn fast_thermal_suites_pass() {
+    let opts = Options { quick: true, plot_dir: None };
+    let mut r = Report::default();
+    swarf_tests::thermal::heat_free_surface_insulated(&opts, &mut r);
+    swarf_tests::thermal::radiation_lumped(&opts, &mut r);
+    let failed: Vec<_> = r.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
+    assert!(failed.is_empty(), "{failed:?}");
+}
