@@ -42,6 +42,8 @@ pub const SUITES: &[Suite] = &[
     ("heat_free_surface_insulated", thermal::heat_free_surface_insulated),
     ("heat_square_convective", thermal::heat_square_convective),
     ("radiation_lumped", thermal::radiation_lumped),
+    ("bimaterial_steady", thermal::bimaterial_steady),
+    ("energy_audit_block", thermal::energy_audit_block),
 ];
 
 /// Runs the suites whose names contain `filter` (all with `None`).

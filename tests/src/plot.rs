@@ -130,3 +130,72 @@ pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Ser
     root.present()?;
     Ok(())
 }
+
+/// A colour from blue (0) through white-ish green to red (1): a simple diverging ramp.
+fn ramp(t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    let stops = [
+        (0.0, (49, 54, 149)),
+        (0.25, (69, 117, 180)),
+        (0.5, (255, 255, 191)),
+        (0.75, (244, 109, 67)),
+        (1.0, (165, 0, 38)),
+    ];
+    for w in stops.windows(2) {
+        let ((t0, c0), (t1, c1)) = (w[0], w[1]);
+        if t <= t1 {
+            let f = (t - t0) / (t1 - t0);
+            let mix = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
+            return RGBColor(mix(c0.0, c1.0), mix(c0.1, c1.1), mix(c0.2, c1.2));
+        }
+    }
+    RGBColor(165, 0, 38)
+}
+
+/// A map of `value` on particles at `x` (squares of side `dx`), with a colour bar.
+pub fn particle_map(path: &Path, title: &str, x: &[[f64; 2]], value: &[f64], dx: f64, unit: &str) -> PlotResult {
+    ensure_font();
+    if x.is_empty() {
+        return Err("no particles".into());
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for p in x {
+        x0 = x0.min(p[0]);
+        x1 = x1.max(p[0]);
+        y0 = y0.min(p[1]);
+        y1 = y1.max(p[1]);
+    }
+    let (v0, v1) = value
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let span = if v1 > v0 { v1 - v0 } else { 1.0 };
+    let root = BitMapBackend::new(path, (1000, 860)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (main, bar) = root.split_horizontally(860);
+    let mut chart = ChartBuilder::on(&main)
+        .caption(title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0 - dx..x1 + dx, y0 - dx..y1 + dx)?;
+    chart.configure_mesh().disable_mesh().label_style(("sans-serif", 14)).draw()?;
+    chart.draw_series(x.iter().zip(value).map(|(p, v)| {
+        let c = ramp((v - v0) / span);
+        Rectangle::new([(p[0] - 0.5 * dx, p[1] - 0.5 * dx), (p[0] + 0.5 * dx, p[1] + 0.5 * dx)], c.filled())
+    }))?;
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(60)
+        .margin_bottom(60)
+        .margin_right(50)
+        .y_label_area_size(0)
+        .right_y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, v0..v0 + span)?;
+    cb.configure_mesh().disable_mesh().disable_x_axis().y_desc(unit).label_style(("sans-serif", 13)).draw()?;
+    cb.draw_series((0..100).map(|k| {
+        let (a, b) = (v0 + span * k as f64 / 100.0, v0 + span * (k + 1) as f64 / 100.0);
+        Rectangle::new([(0.0, a), (1.0, b)], ramp((k as f64 + 0.5) / 100.0).filled())
+    }))?;
+    root.present()?;
+    Ok(())
+}

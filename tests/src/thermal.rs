@@ -4,9 +4,9 @@ use std::f64::consts::PI;
 
 use swarf_kernel::Vector;
 use swarf_kernel::lattice::{SplitMix64, lattice};
-use swarf_thermal::{Convection, HeatSolver, Radiation, STEFAN_BOLTZMANN, ThermalModel};
+use swarf_thermal::{Convection, HeatSolver, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel};
 
-use crate::plot::{Series, loglog};
+use crate::plot::{Series, loglog, particle_map};
 use crate::report::observed_order;
 use crate::{Options, Report};
 
@@ -172,6 +172,16 @@ pub fn heat_square_convective(opts: &Options, r: &mut Report) {
                 }
             }
             final_l2[m][k] = l2;
+            if n == 40 && model == ThermalModel::Enhanced {
+                if let Some(dir) = &opts.plot_dir {
+                    let path = dir.join("heat_square_convective_map.png");
+                    let xs: Vec<[f64; 2]> = s.x().iter().map(|p| [p.x, p.y]).collect();
+                    let title = "Convective square, enhanced model, N = 40: T/T0 at Fo = 0.5";
+                    if let Err(e) = particle_map(&path, title, &xs, &s.t, dx, "T / T0") {
+                        eprintln!("warning: could not write {}: {e}", path.display());
+                    }
+                }
+            }
             if n == 40 {
                 r.num(case, &format!("{name}_l2_n40"), l2);
             }
@@ -237,4 +247,97 @@ pub fn radiation_lumped(_: &Options, r: &mut Report) {
     r.num(case, "lumped_temperature_k", t);
     // Biot number ~ 4 ε σ T³ L / k ≈ 8e-3: the body is uniform to that order.
     r.below(case, "temperature_rel_error", ((mean - t) / (1000.0 - t)).abs(), 1e-2);
+}
+
+/// A bar of tool material (k = 88 W/m/K) against a bar of Ti6Al4V (k = 7.3 W/m/K), ends
+/// held at 1000 K and 300 K, sides insulated: the steady profile is piecewise linear with
+/// the flux k dT/dx continuous at the interface.
+pub fn bimaterial_steady(_: &Options, r: &mut Report) {
+    let case = "bimaterial_steady";
+    let (nx, ny) = (40usize, 8usize);
+    let dx = 1.0 / nx as f64;
+    let (k1, k2, t1, t2) = (88.0, 7.3, 1000.0, 300.0);
+    let x = lattice([nx, ny], dx, V2::repeat(0.5 * dx));
+    let k: Vec<f64> = x.iter().map(|p| if p.x < 0.5 { k1 } else { k2 }).collect();
+    // The steady state does not depend on ρ c_p: take α = 1 in both bars.
+    let rho_cp = k.clone();
+    let (xa, xb) = (0.5 * dx, 1.0 - 0.5 * dx);
+    let fixed: Vec<bool> = x.iter().map(|p| p.x < dx || p.x > 1.0 - dx).collect();
+    let values: Vec<f64> = x.iter().map(|p| if p.x < 0.5 { t1 } else { t2 }).collect();
+    let (l1, l2) = (0.5 - xa, xb - 0.5);
+    let ti = (k1 * t1 / l1 + k2 * t2 / l2) / (k1 / l1 + k2 / l2);
+    let exact = |px: f64| if px < 0.5 { t1 + (ti - t1) * (px - xa) / l1 } else { ti + (t2 - ti) * (px - 0.5) / l2 };
+    for (model, name) in [(ThermalModel::Reference, "reference"), (ThermalModel::Enhanced, "enhanced")] {
+        let mut s = HeatSolver::new(x.clone(), dx, 1.0, 1.0, vec![300.0; x.len()], model)
+            .with_materials(k.clone(), rho_cp.clone())
+            .with_dirichlet_values(fixed.clone(), values.clone());
+        s.run_until(6.0);
+        // Interface temperature: the straight line through each bar's free particles,
+        // extrapolated to x = 0.5 from both sides, averaged.
+        let line = |left: bool| {
+            let pts: Vec<(f64, f64)> =
+                (0..x.len()).filter(|&i| !fixed[i] && (x[i].x < 0.5) == left).map(|i| (x[i].x, s.t[i])).collect();
+            let n = pts.len() as f64;
+            let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+            let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+                / pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum::<f64>();
+            my + slope * (0.5 - mx)
+        };
+        let t_int = 0.5 * (line(true) + line(false));
+        let linf = (0..x.len()).map(|i| (s.t[i] - exact(x[i].x)).abs()).fold(0.0, f64::max) / (t1 - t2);
+        let pre = if name == "reference" { String::new() } else { format!("{name}_") };
+        r.num(case, &format!("{pre}interface_temperature_k"), t_int);
+        r.below(case, &format!("{pre}interface_temperature_rel_error"), ((t_int - ti) / (t1 - t2)).abs(), 0.02);
+        r.below(case, &format!("{pre}profile_linf_rel_error"), linf, 0.03);
+    }
+    r.num(case, "interface_temperature_exact_k", ti);
+}
+
+/// A Ti6Al4V block heated by a prescribed source in its middle while it loses heat by
+/// convection and radiation from its open surface: thermal energy change = generated −
+/// lost. A second variant also holds the bottom row at T∞ (Dirichlet).
+pub fn energy_audit_block(_: &Options, r: &mut Report) {
+    let case = "energy_audit_block";
+    let n = 20;
+    let dx = 1e-3;
+    let (k, rho_cp) = (7.3, 4430.0 * 580.0);
+    let x = lattice([n, n], dx, V2::zeros());
+    let bottom: Vec<bool> = x.iter().map(|p| p.y < 0.5 * dx).collect();
+    for (model, name) in [(ThermalModel::Reference, "reference"), (ThermalModel::Enhanced, "enhanced")] {
+        for held in [false, true] {
+            let flux = SurfaceSum(
+                Convection { h: 500.0, ambient: 300.0 },
+                Radiation { emissivity: 0.3, sigma: STEFAN_BOLTZMANN, ambient: 300.0 },
+            );
+            let mut s = HeatSolver::new(x.clone(), dx, k, rho_cp, vec![300.0; x.len()], model).with_surface_flux(flux);
+            if held {
+                s = s.with_dirichlet(bottom.clone(), 300.0);
+            }
+            let c = (n as f64 - 1.0) * dx / 2.0;
+            for (i, p) in x.iter().enumerate() {
+                if (p.x - c).abs() < 0.25 * n as f64 * dx && (p.y - c).abs() < 0.25 * n as f64 * dx {
+                    s.source[i] = 1e8;
+                }
+            }
+            s.run_until(10.0);
+            let a = s.audit;
+            let mut pre = if name == "reference" { String::new() } else { format!("{name}_") };
+            if held {
+                pre.push_str("dirichlet_");
+            }
+            r.num(case, &format!("{pre}generated_j_per_m"), a.generated);
+            r.num(case, &format!("{pre}surface_loss_j_per_m"), a.surface_loss);
+            if held {
+                r.num(case, &format!("{pre}removed_j_per_m"), a.dirichlet_removed);
+            }
+            if held && model == ThermalModel::Enhanced {
+                // Reported: FMFS next to a Dirichlet layer is not corrected for conservation
+                // (docs/verification.md), so the heat the layer takes is not exactly what
+                // the free particles give up.
+                r.num(case, &format!("{pre}imbalance_rel"), a.imbalance_rel());
+            } else {
+                r.below(case, &format!("{pre}imbalance_rel"), a.imbalance_rel().abs(), 0.01);
+            }
+        }
+    }
 }

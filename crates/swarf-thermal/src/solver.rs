@@ -58,6 +58,8 @@ pub struct HeatSolver<const D: usize> {
     area: Vec<f64>,
     open: Vec<bool>,
     dirichlet: Option<Dirichlet>,
+    /// The held temperature of each Dirichlet particle [K].
+    held_value: Vec<f64>,
     flux: Option<Box<dyn SurfaceFlux>>,
     nl: NeighbourList<D>,
     cond: Conduction<D>,
@@ -98,6 +100,7 @@ impl<const D: usize> HeatSolver<D> {
             rho_cp: rc,
             heat_capacity,
             dirichlet: None,
+            held_value: vec![0.0; n],
             flux: None,
             nl,
             cond,
@@ -112,16 +115,38 @@ impl<const D: usize> HeatSolver<D> {
     }
 
     /// Holds the particles with `fixed[i]` at `value` [K].
-    pub fn with_dirichlet(mut self, fixed: Vec<bool>, value: f64) -> Self {
+    pub fn with_dirichlet(self, fixed: Vec<bool>, value: f64) -> Self {
+        let values = vec![value; fixed.len()];
+        self.with_dirichlet_values(fixed, values)
+    }
+
+    /// Holds each particle with `fixed[i]` at its own `values[i]` [K].
+    pub fn with_dirichlet_values(mut self, fixed: Vec<bool>, values: Vec<f64>) -> Self {
         for i in 0..fixed.len() {
             if fixed[i] {
                 self.open[i] = false;
-                self.t[i] = value;
+                self.t[i] = values[i];
             }
         }
         self.cond.set_held(&fixed);
         self.fixed = fixed;
-        self.dirichlet = Some(Dirichlet { value });
+        self.held_value = values;
+        self.dirichlet = Some(Dirichlet { value: f64::NAN });
+        self.audit.initial_thermal = self.thermal_energy();
+        self.audit.thermal = self.audit.initial_thermal;
+        self
+    }
+
+    /// Per-particle conductivity `k` [W m⁻¹ K⁻¹] and volumetric heat capacity `rho_cp`
+    /// [J m⁻³ K⁻¹] (several materials); the time step follows.
+    pub fn with_materials(mut self, k: Vec<f64>, rho_cp: Vec<f64>) -> Self {
+        assert_eq!(k.len(), self.t.len());
+        assert_eq!(rho_cp.len(), self.t.len());
+        let h = 1.5 * self.vol[0].powf(1.0 / D as f64);
+        self.dt = thermal_step_limit(&rho_cp, &k, h);
+        self.heat_capacity = self.vol.iter().zip(&rho_cp).map(|(v, c)| v * c).collect();
+        self.k = k;
+        self.rho_cp = rho_cp;
         self.audit.initial_thermal = self.thermal_energy();
         self.audit.thermal = self.audit.initial_thermal;
         self
@@ -158,8 +183,9 @@ impl<const D: usize> HeatSolver<D> {
         self.t.iter().zip(&self.heat_capacity).map(|(t, c)| t * c).sum()
     }
 
-    /// dT/dt at temperatures `t` into `self.work`; returns (surface power, source power).
-    fn rates_at(&mut self, use_half: bool) -> (f64, f64) {
+    /// dT/dt at temperatures `t` into `self.work`; returns (surface power, source power,
+    /// power taken by the Dirichlet particles).
+    fn rates_at(&mut self, use_half: bool) -> (f64, f64, f64) {
         let t = if use_half { &self.t_half } else { &self.t };
         self.cond.div_k_grad(self.model, t, &self.k, &self.vol, &self.nl, Par::Rayon, &mut self.work);
         let mut source = 0.0;
@@ -171,10 +197,17 @@ impl<const D: usize> HeatSolver<D> {
         if let Some(f) = &self.flux {
             loss = add_surface_loss(f.as_ref(), &self.open, &self.area, &self.vol, &self.rho_cp, t, &mut self.work);
         }
+        let mut held = 0.0;
         if let Some(d) = &self.dirichlet {
+            // What conduction brings to a held particle is what the Dirichlet layer removes.
+            for i in 0..self.work.len() {
+                if self.fixed[i] {
+                    held += self.work[i] * self.heat_capacity[i];
+                }
+            }
             d.hold_rate(&self.fixed, &mut self.work);
         }
-        (loss, source)
+        (loss, source, held)
     }
 
     /// One step: predict T at the half step with the last rates, evaluate the rates there,
@@ -188,15 +221,22 @@ impl<const D: usize> HeatSolver<D> {
         for i in 0..self.t.len() {
             self.t_half[i] = self.t[i] + 0.5 * dt * self.rate[i];
         }
-        let (loss, source) = self.rates_at(true);
+        let (loss, source, held) = self.rates_at(true);
         self.rate.copy_from_slice(&self.work);
         for i in 0..self.t.len() {
             self.t[i] += dt * self.rate[i];
         }
-        if let Some(d) = &self.dirichlet {
-            self.audit.dirichlet_removed += d.reset(&self.fixed, &self.heat_capacity, &mut self.t);
+        if self.dirichlet.is_some() {
+            for i in 0..self.t.len() {
+                if self.fixed[i] {
+                    let d = Dirichlet { value: self.held_value[i] };
+                    self.audit.dirichlet_removed +=
+                        d.reset(&self.fixed[i..=i], &self.heat_capacity[i..=i], &mut self.t[i..=i]);
+                }
+            }
         }
         self.audit.surface_loss += loss * dt;
+        self.audit.dirichlet_removed += held * dt;
         self.audit.generated += source * dt;
         self.audit.thermal = self.thermal_energy();
         self.time += dt;
