@@ -172,14 +172,15 @@ pub fn heat_square_convective(opts: &Options, r: &mut Report) {
                 }
             }
             final_l2[m][k] = l2;
-            if n == 40 && model == ThermalModel::Enhanced {
-                if let Some(dir) = &opts.plot_dir {
-                    let path = dir.join("heat_square_convective_map.png");
-                    let xs: Vec<[f64; 2]> = s.x().iter().map(|p| [p.x, p.y]).collect();
-                    let title = "Convective square, enhanced model, N = 40: T/T0 at Fo = 0.5";
-                    if let Err(e) = particle_map(&path, title, &xs, &s.t, dx, "T / T0") {
-                        eprintln!("warning: could not write {}: {e}", path.display());
-                    }
+            if n == 40
+                && model == ThermalModel::Enhanced
+                && let Some(dir) = &opts.plot_dir
+            {
+                let path = dir.join("heat_square_convective_map.png");
+                let xs: Vec<[f64; 2]> = s.x().iter().map(|p| [p.x, p.y]).collect();
+                let title = "Convective square, enhanced model, N = 40: T/T0 at Fo = 0.5";
+                if let Err(e) = particle_map(&path, title, &xs, &s.t, dx, "T / T0") {
+                    eprintln!("warning: could not write {}: {e}", path.display());
                 }
             }
             if n == 40 {

@@ -103,3 +103,48 @@ fn fast_solid_suites_pass() {
     }
     assert!(r.value("elastic_wave_2d", "p_wave_speed_rel_error") < 0.02);
 }
+
+/// A block sheared between its bottom row (clamped) and its top row (moving), with the heat
+/// equation coupled: plastic heat appears, conducts, and the audit closes.
+fn sheared_block(model: swarf_thermal::ThermalModel, threads: usize) -> (swarf::ThermalAudit, Vec<f64>, f64) {
+    use swarf::particles::flags;
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
+        let dx = 10e-6;
+        let mat = presets::ti6al4v();
+        let mut p = Particles::default();
+        p.add_lattice(Vector2::zeros(), [40, 16], dx, mat.elastic.density, 300.0, |_| true);
+        let top = 15.0 * dx;
+        for i in 0..p.len() {
+            let y = p.x[i].y;
+            p.v[i].x = 40.0 * y / top;
+            if y < 0.5 * dx {
+                p.flags[i] |= flags::CLAMPED;
+            }
+        }
+        let mut params = SolidParams::standard(dx);
+        params.speed_ref = 40.0;
+        let setup = swarf::ThermalSetup::standard(model, 300.0);
+        let mut solid = Solid::new(p, mat, params).with_thermal(setup);
+        for _ in 0..800 {
+            solid.step().unwrap();
+        }
+        let th = solid.thermal.as_ref().unwrap();
+        (th.audit, solid.p.temp.clone(), solid.p.eps_p.iter().cloned().fold(0.0, f64::max))
+    })
+}
+
+#[test]
+fn coupled_heat_audit_closes_and_is_thread_independent() {
+    use swarf_thermal::ThermalModel;
+    let (audit, temp, eps) = sheared_block(ThermalModel::Reference, 2);
+    eprintln!("reference: {audit:?}, imbalance {:e}", audit.imbalance_rel());
+    assert!(eps > 0.0 && audit.plastic_heat > 0.0, "the block should yield and heat");
+    assert!(temp.iter().cloned().fold(0.0, f64::max) > 300.0);
+    assert!(audit.imbalance_rel().abs() < 1e-9, "reference audit {:?}: {:e}", audit, audit.imbalance_rel());
+    let (audit_e, temp_e, _) = sheared_block(ThermalModel::Enhanced, 2);
+    assert!(audit_e.dirichlet_removed != 0.0 || audit_e.surface_loss != 0.0);
+    assert!(audit_e.imbalance_rel().abs() < 0.02, "enhanced audit {:?}: {:e}", audit_e, audit_e.imbalance_rel());
+    eprintln!("enhanced: {audit_e:?}, imbalance {:e}", audit_e.imbalance_rel());
+    let (_, temp_1, _) = sheared_block(ThermalModel::Enhanced, 1);
+    assert!(temp_e == temp_1, "temperatures differ between 1 and 2 threads");
+}

@@ -7,7 +7,9 @@
 pub mod material_point;
 pub mod particles;
 pub mod solid;
+pub mod thermal;
 pub mod vtk;
 
 pub use particles::Particles;
 pub use solid::{Energies, ExternalForces, NoForces, Solid, SolidParams, StepError, StepInfo};
+pub use thermal::{Thermal, ThermalAudit, ThermalSetup};

@@ -65,6 +65,8 @@ particle_fields! {
     temp: f64 = 0.0,
     /// Plastic heat source of the last step, χ σ_y ε̇_p [W m⁻³].
     q_plastic: f64 = 0.0,
+    /// Frictional heat source of the last step, η ρ |f_t| |v_t| / m [W m⁻³].
+    q_fric: f64 = 0.0,
     /// External force on the particle (contact, friction, loads) [N per metre of depth].
     f_ext: Vector2<f64> = Vector2::zeros(),
     /// Tangential friction force of the previous step (stick predictor memory) [N m⁻¹].
@@ -135,7 +137,7 @@ impl Particles {
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         let n = self.len();
-        n * (4 * size_of::<Vector2<f64>>() + size_of::<Deviator>() + 7 * size_of::<f64>() + 1 + 4)
+        n * (4 * size_of::<Vector2<f64>>() + size_of::<Deviator>() + 8 * size_of::<f64>() + 1 + 4)
     }
 }
 
@@ -154,6 +156,7 @@ mod tests {
             p.eps_p[i] = 0.1 * f;
             p.eps_dot[i] = 100.0 * f;
             p.q_plastic[i] = 7.0 * f;
+            p.q_fric[i] = 8.0 * f;
             p.f_ext[i] = Vector2::new(0.0, f);
             p.f_fric[i] = Vector2::new(f, f);
             p.x0[i] = Vector2::new(-f, f);
@@ -176,11 +179,12 @@ mod tests {
             assert_eq!(p.eps_dot[k], before.eps_dot[old]);
             assert_eq!(p.temp[k], before.temp[old]);
             assert_eq!(p.q_plastic[k], before.q_plastic[old]);
+            assert_eq!(p.q_fric[k], before.q_fric[old]);
             assert_eq!(p.f_ext[k], before.f_ext[old]);
             assert_eq!(p.f_fric[k], before.f_fric[old]);
             assert_eq!(p.x0[k], before.x0[old]);
             assert_eq!(p.flags[k], before.flags[old]);
         }
-        assert_eq!(Particles::FIELDS.len(), 14, "a new field needs a line in this test");
+        assert_eq!(Particles::FIELDS.len(), 15, "a new field needs a line in this test");
     }
 }

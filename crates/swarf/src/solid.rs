@@ -233,6 +233,9 @@ pub struct Solid {
     pub energy: Energies,
     /// Adiabatic heating (ρ c_p dT = χ σ_y dε_p) when no thermal model is coupled.
     pub adiabatic: bool,
+    /// The coupled heat equation, if any (see [`Solid::with_thermal`]).
+    pub thermal: Option<crate::thermal::Thermal>,
+    thermal_flows: (f64, f64),
     kernel: CubicSpline<2>,
     search: NeighbourSearch<2>,
     nl: NeighbourList<2>,
@@ -283,11 +286,27 @@ impl Solid {
             dt,
             energy: Energies::default(),
             adiabatic: true,
+            thermal: None,
+            thermal_flows: (0.0, 0.0),
         };
         s.rates(&mut NoForces, 0.0);
         s.measure_energies();
         s.energy.initial_total = s.energy.total();
         s
+    }
+
+    /// Couples the heat equation with `setup`: conduction, plastic and frictional sources,
+    /// the model's boundary conditions; no more adiabatic heating; the time step is also
+    /// limited by Δt_th = 0.2 Δx² / α.
+    pub fn with_thermal(mut self, setup: crate::thermal::ThermalSetup) -> Self {
+        let m = &self.material;
+        let mut th = crate::thermal::Thermal::new(setup, &self.p, m.conductivity, m.specific_heat, self.params.dx);
+        self.dt = self.dt.min(th.step_limit(m.elastic.density));
+        // Rates at t = 0 for the first predictor, from the neighbours of `new`.
+        self.thermal_flows = th.rates(&self.p, &self.vol, &self.rhoh, &self.nl);
+        self.thermal = Some(th);
+        self.adiabatic = false;
+        self
     }
 
     /// The kernel in use.
@@ -326,8 +345,12 @@ impl Solid {
         self.predict(0.5 * dt);
         // 2–3. Neighbours, external forces and rates at the half step.
         let rebuilt = self.rates(ext, self.time + 0.5 * dt);
-        // 4. Correct from the start-of-step state, return to the yield surface, clamp.
+        // 4. Correct from the start-of-step state (temperatures with the heat sources the
+        //    rates saw), return to the yield surface, clamp.
         self.correct(dt);
+        if let Some(th) = self.thermal.as_mut() {
+            th.correct(&mut self.p, &self.vol, dt, self.thermal_flows);
+        }
         self.plastic_update(dt)?;
         self.apply_clamps();
         self.step += 1;
@@ -338,6 +361,9 @@ impl Solid {
     }
 
     fn predict(&mut self, half: f64) {
+        if let Some(th) = self.thermal.as_mut() {
+            th.predict(&self.p, half);
+        }
         let p = &self.p;
         let kin = &self.kin;
         let mom = &self.mom;
@@ -369,6 +395,9 @@ impl Solid {
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
         self.kinematics_pass();
         self.momentum_pass();
+        if let Some(th) = self.thermal.as_mut() {
+            self.thermal_flows = th.rates(&self.p, &self.vol, &self.rhoh, &self.nl);
+        }
         rebuilt
     }
 
