@@ -331,14 +331,7 @@ pub fn energy_audit_block(_: &Options, r: &mut Report) {
             if held {
                 r.num(case, &format!("{pre}removed_j_per_m"), a.dirichlet_removed);
             }
-            if held && model == ThermalModel::Enhanced {
-                // Reported: FMFS next to a Dirichlet layer is not corrected for conservation
-                // (docs/verification.md), so the heat the layer takes is not exactly what
-                // the free particles give up.
-                r.num(case, &format!("{pre}imbalance_rel"), a.imbalance_rel());
-            } else {
-                r.below(case, &format!("{pre}imbalance_rel"), a.imbalance_rel().abs(), 0.01);
-            }
+            r.below(case, &format!("{pre}imbalance_rel"), a.imbalance_rel().abs(), 0.01);
         }
     }
 }

@@ -143,8 +143,52 @@ fn coupled_heat_audit_closes_and_is_thread_independent() {
     assert!(audit.imbalance_rel().abs() < 1e-9, "reference audit {:?}: {:e}", audit, audit.imbalance_rel());
     let (audit_e, temp_e, _) = sheared_block(ThermalModel::Enhanced, 2);
     assert!(audit_e.dirichlet_removed != 0.0 || audit_e.surface_loss != 0.0);
-    assert!(audit_e.imbalance_rel().abs() < 0.02, "enhanced audit {:?}: {:e}", audit_e, audit_e.imbalance_rel());
+    assert!(audit_e.imbalance_rel().abs() < 1e-8, "enhanced audit {:?}: {:e}", audit_e, audit_e.imbalance_rel());
     eprintln!("enhanced: {audit_e:?}, imbalance {:e}", audit_e.imbalance_rel());
     let (_, temp_1, _) = sheared_block(ThermalModel::Enhanced, 1);
     assert!(temp_e == temp_1, "temperatures differ between 1 and 2 threads");
+}
+
+/// A hot tool block beside a cold workpiece block, at rest: heat crosses between the two
+/// materials and the audit, which counts the tool's thermal energy, closes.
+#[test]
+fn heat_crosses_from_a_tool_body_into_the_workpiece_and_the_audit_closes() {
+    use swarf::RigidBody;
+    use swarf_thermal::ThermalModel;
+    let dx = 10e-6;
+    let mat = presets::ti6al4v();
+    let wc = presets::tungsten_carbide();
+    let mut p = Particles::default();
+    p.add_lattice(Vector2::zeros(), [20, 10], dx, mat.elastic.density, 300.0, |_| true);
+    let tool_x: Vec<Vector2<f64>> =
+        (0..100).map(|k| Vector2::new((20 + k % 10) as f64 * dx, (k / 10) as f64 * dx)).collect();
+    for model in [ThermalModel::Reference, ThermalModel::Enhanced] {
+        let tool = RigidBody {
+            x0: tool_x.clone(),
+            velocity: Vector2::zeros(),
+            temp: vec![1000.0; tool_x.len()],
+            held: tool_x.iter().map(|x| x.x > 28.5 * dx).collect(),
+            density: wc.density,
+            conductivity: wc.conductivity,
+            specific_heat: wc.specific_heat,
+        };
+        let setup = swarf::ThermalSetup::standard(model, 300.0);
+        let mut solid = Solid::new(p.clone(), mat, SolidParams::standard(dx)).with_thermal_and_tool(setup, Some(tool));
+        for _ in 0..500 {
+            solid.step().unwrap();
+        }
+        let th = solid.thermal.as_ref().unwrap();
+        let hottest = solid.p.temp.iter().cloned().fold(0.0, f64::max);
+        assert!(hottest > 305.0, "{model:?}: the workpiece next to the tool should warm, max {hottest}");
+        let a = th.audit;
+        let residual = a.thermal - a.initial_thermal + a.surface_loss + a.dirichlet_removed - a.generated();
+        let moved: f64 = {
+            let tool = th.tool.as_ref().unwrap();
+            let start = |k: usize| if model == ThermalModel::Enhanced && tool.held[k] { 300.0 } else { 1000.0 };
+            tool.temp.iter().enumerate().map(|(k, t)| (start(k) - t) * wc.density * dx * dx * wc.specific_heat).sum()
+        };
+        eprintln!("{model:?}: {a:?}, heat out of the tool {moved:e}, residual {residual:e}");
+        let tol = 1e-9;
+        assert!(residual.abs() < tol * moved, "{model:?}: residual {residual:e} of {moved:e}");
+    }
 }

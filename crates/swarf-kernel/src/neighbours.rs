@@ -99,6 +99,18 @@ impl<const D: usize> NeighbourList<D> {
         }
         nl
     }
+    /// Fills `self` with the pairs of `src` that `keep(i, pair)` accepts, in the same order
+    /// (for example the pairs within one body of a list over several bodies).
+    pub fn retain_from(&mut self, src: &NeighbourList<D>, keep: impl Fn(usize, &Pair<D>) -> bool) {
+        self.offsets.clear();
+        self.pairs.clear();
+        self.offsets.push(0);
+        for i in 0..src.len() {
+            self.pairs.extend(src.neighbours(i).iter().filter(|p| keep(i, p)).copied());
+            self.offsets.push(self.pairs.len());
+        }
+    }
+
     /// Heap bytes held.
     pub fn heap_bytes(&self) -> usize {
         self.offsets.capacity() * size_of::<usize>() + self.pairs.capacity() * size_of::<Pair<D>>()
@@ -517,6 +529,25 @@ mod tests {
         }
         assert_eq!(every_step.builds(), 200);
         assert!(with_skin.builds() < 20, "{} rebuilds", with_skin.builds());
+    }
+
+    #[test]
+    fn retain_from_keeps_the_accepted_pairs_in_order() {
+        let x: Vec<Vector<2>> = (0..30).map(|k| Vector::<2>::new(k as f64 * 0.1, 0.0)).collect();
+        let kernel = CubicSpline::<2>::new(0.1);
+        let mut s = NeighbourSearch::new(kernel.support_radius(), 0.0);
+        let mut all = NeighbourList::new();
+        s.update(&x, &kernel, Par::Seq, &mut all);
+        let body = |i: usize| i < 15;
+        let mut same = NeighbourList::new();
+        same.retain_from(&all, |i, p| body(i) == body(p.j()));
+        let expected: Vec<Vec<usize>> = rows(&all)
+            .into_iter()
+            .enumerate()
+            .map(|(i, r)| r.into_iter().filter(|&j| body(i) == body(j)).collect())
+            .collect();
+        assert_eq!(rows(&same), expected);
+        assert!(same.num_pairs() < all.num_pairs());
     }
 
     #[test]

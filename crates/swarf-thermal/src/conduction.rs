@@ -91,7 +91,7 @@ impl<const D: usize> Conduction<D> {
         !self.surface[i] && self.fm.is_well_conditioned(i)
     }
 
-    /// Writes ∇·(k∇T) [W m⁻³] of every particle into `out`.
+    /// Writes ∇·(k∇T) [W m⁻³] of every particle of one body into `out`.
     pub fn div_k_grad(
         &mut self,
         model: ThermalModel,
@@ -102,10 +102,30 @@ impl<const D: usize> Conduction<D> {
         par: Par,
         out: &mut [f64],
     ) {
-        brookshaw_div_k_grad(t, k, vol, nl, par, out);
+        self.div_k_grad_bodies(model, t, k, vol, nl, nl, par, out);
+    }
+
+    /// Writes ∇·(k∇T) [W m⁻³] into `out` for particles of several bodies: `nl_all` holds
+    /// every pair (heat crosses between bodies through Brookshaw's harmonic-mean form),
+    /// `nl_body` the pairs within one body (λ, and FMFS, which is used only at particles
+    /// with no neighbour in another body). [`update_geometry`](Self::update_geometry) must
+    /// have been given `nl_body`.
+    pub fn div_k_grad_bodies(
+        &mut self,
+        model: ThermalModel,
+        t: &[f64],
+        k: &[f64],
+        vol: &[f64],
+        nl_all: &NeighbourList<D>,
+        nl_body: &NeighbourList<D>,
+        par: Par,
+        out: &mut [f64],
+    ) {
+        brookshaw_div_k_grad(t, k, vol, nl_all, par, out);
+        let nl = nl_all;
         if model == ThermalModel::Enhanced {
-            corrected_gradient(t, vol, nl, &self.rl, par, &mut self.grad);
-            fmfs_laplacian(t, &self.grad, vol, nl, &self.fm, par, &mut self.lap);
+            corrected_gradient(t, vol, nl_body, &self.rl, par, &mut self.grad);
+            fmfs_laplacian(t, &self.grad, vol, nl_body, &self.fm, par, &mut self.lap);
             let (surface, held) = (&self.surface, &self.held);
             let open = |j: usize| surface[j] && !held.get(j).copied().unwrap_or(false);
             // FMFS of T times k_i holds where k is uniform over the support; next to another
@@ -116,6 +136,7 @@ impl<const D: usize> Conduction<D> {
             self.fmfs_used.extend((0..out.len()).map(|i| {
                 self.fm.is_well_conditioned(i)
                     && !surface[i]
+                    && nl.neighbours(i).len() == nl_body.neighbours(i).len()
                     && nl.neighbours(i).iter().all(|p| k[p.j()] == k[i] && !open(p.j()))
             }));
             // FMFS is not in flux form: where it replaces Brookshaw (which conserves heat

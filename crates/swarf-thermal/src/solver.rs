@@ -188,23 +188,30 @@ impl<const D: usize> HeatSolver<D> {
     fn rates_at(&mut self, use_half: bool) -> (f64, f64, f64) {
         let t = if use_half { &self.t_half } else { &self.t };
         self.cond.div_k_grad(self.model, t, &self.k, &self.vol, &self.nl, Par::Rayon, &mut self.work);
+        // The heat a Dirichlet layer takes is what conduction carries out of the free
+        // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
+        let mut held = 0.0;
+        if self.dirichlet.is_some() {
+            for i in 0..self.work.len() {
+                if !self.fixed[i] {
+                    held -= self.vol[i] * self.work[i];
+                }
+            }
+        }
         let mut source = 0.0;
         for i in 0..self.work.len() {
             self.work[i] = (self.work[i] + self.source[i]) / self.rho_cp[i];
             source += self.source[i] * self.vol[i];
+            // Heat generated inside a held particle leaves through the Dirichlet layer.
+            if self.dirichlet.is_some() && self.fixed[i] {
+                held += self.source[i] * self.vol[i];
+            }
         }
         let mut loss = 0.0;
         if let Some(f) = &self.flux {
             loss = add_surface_loss(f.as_ref(), &self.open, &self.area, &self.vol, &self.rho_cp, t, &mut self.work);
         }
-        let mut held = 0.0;
         if let Some(d) = &self.dirichlet {
-            // What conduction brings to a held particle is what the Dirichlet layer removes.
-            for i in 0..self.work.len() {
-                if self.fixed[i] {
-                    held += self.work[i] * self.heat_capacity[i];
-                }
-            }
             d.hold_rate(&self.fixed, &mut self.work);
         }
         (loss, source, held)

@@ -12,4 +12,4 @@ pub mod vtk;
 
 pub use particles::Particles;
 pub use solid::{Energies, ExternalForces, NoForces, Solid, SolidParams, StepError, StepInfo};
-pub use thermal::{Thermal, ThermalAudit, ThermalSetup};
+pub use thermal::{RigidBody, Thermal, ThermalAudit, ThermalSetup};

@@ -298,12 +298,26 @@ impl Solid {
     /// Couples the heat equation with `setup`: conduction, plastic and frictional sources,
     /// the model's boundary conditions; no more adiabatic heating; the time step is also
     /// limited by Δt_th = 0.2 Δx² / α.
-    pub fn with_thermal(mut self, setup: crate::thermal::ThermalSetup) -> Self {
+    pub fn with_thermal(self, setup: crate::thermal::ThermalSetup) -> Self {
+        self.with_thermal_and_tool(setup, None)
+    }
+
+    /// As [`with_thermal`](Self::with_thermal), with a rigid heat-conducting `tool` that
+    /// exchanges heat with the workpiece where they touch.
+    pub fn with_thermal_and_tool(
+        mut self,
+        setup: crate::thermal::ThermalSetup,
+        tool: Option<crate::thermal::RigidBody>,
+    ) -> Self {
         let m = &self.material;
-        let mut th = crate::thermal::Thermal::new(setup, &self.p, m.conductivity, m.specific_heat, self.params.dx);
+        let prm = &self.params;
+        let mut th = crate::thermal::Thermal::new(setup, &mut self.p, m.conductivity, m.specific_heat, prm.dx, prm.h());
+        if let Some(tool) = tool {
+            th = th.with_tool(&self.p, tool, prm.skin_over_dx * prm.dx);
+        }
         self.dt = self.dt.min(th.step_limit(m.elastic.density));
         // Rates at t = 0 for the first predictor, from the neighbours of `new`.
-        self.thermal_flows = th.rates(&self.p, &self.vol, &self.rhoh, &self.nl);
+        self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, 0.0);
         self.thermal = Some(th);
         self.adiabatic = false;
         self
@@ -396,7 +410,7 @@ impl Solid {
         self.kinematics_pass();
         self.momentum_pass();
         if let Some(th) = self.thermal.as_mut() {
-            self.thermal_flows = th.rates(&self.p, &self.vol, &self.rhoh, &self.nl);
+            self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, t);
         }
         rebuilt
     }

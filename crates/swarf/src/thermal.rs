@@ -3,7 +3,8 @@
 //! λ, plastic and frictional heat as sources, the boundary conditions of the chosen
 //! thermal model, and the energy audit of `thermal.md`.
 
-use swarf_kernel::{NeighbourList, Par};
+use nalgebra::Vector2;
+use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par};
 use swarf_thermal::{
     Conduction, Convection, Dirichlet, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel, add_surface_loss,
 };
@@ -47,6 +48,35 @@ impl ThermalSetup {
     }
 }
 
+/// A rigid, heat-conducting body moving at constant velocity (the tool): particles that
+/// carry temperature only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidBody {
+    /// Positions at t = 0 [m].
+    pub x0: Vec<Vector2<f64>>,
+    /// Velocity [m s⁻¹].
+    pub velocity: Vector2<f64>,
+    /// Temperatures [K].
+    pub temp: Vec<f64>,
+    /// Particles held at the ambient temperature (the faces in the holder) when the
+    /// model has Dirichlet layers.
+    pub held: Vec<bool>,
+    /// Density [kg m⁻³].
+    pub density: f64,
+    /// Conductivity [W m⁻¹ K⁻¹].
+    pub conductivity: f64,
+    /// Specific heat [J kg⁻¹ K⁻¹].
+    pub specific_heat: f64,
+}
+
+impl RigidBody {
+    /// Position of particle `i` at time `t` [m].
+    #[inline]
+    pub fn position(&self, i: usize, t: f64) -> Vector2<f64> {
+        self.x0[i] + self.velocity * t
+    }
+}
+
 /// Cumulative heat flows since t = 0 [J per metre of depth].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ThermalAudit {
@@ -84,57 +114,119 @@ pub struct Thermal {
     pub setup: ThermalSetup,
     /// Heat flows so far.
     pub audit: ThermalAudit,
+    /// The tool, if one conducts heat with the workpiece.
+    pub tool: Option<RigidBody>,
     conductivity: f64,
     specific_heat: f64,
-    k: Vec<f64>,
     cond: Conduction<2>,
+    dx: f64,
+    n_work: usize,
+    // Arrays over workpiece particles followed by tool particles.
+    k: Vec<f64>,
     held: Vec<bool>,
     open: Vec<bool>,
     area: Vec<f64>,
     rho_cp: Vec<f64>,
+    vol: Vec<f64>,
+    x: Vec<Vector2<f64>>,
     /// dT/dt of the last step [K s⁻¹].
     pub(crate) rate: Vec<f64>,
     /// Temperatures at the half step [K].
     pub(crate) t_half: Vec<f64>,
-    dx: f64,
+    search: Option<NeighbourSearch<2>>,
+    kernel: CubicSpline<2>,
+    nl_all: NeighbourList<2>,
+    nl_body: NeighbourList<2>,
 }
 
 impl Thermal {
     /// Coupling for the particles `p` of one material with conductivity `k`
     /// [W m⁻¹ K⁻¹] and specific heat `cp` [J kg⁻¹ K⁻¹] at spacing `dx` [m].
-    pub fn new(setup: ThermalSetup, p: &Particles, k: f64, cp: f64, dx: f64) -> Self {
+    /// Held (Dirichlet) particles are set to the ambient temperature.
+    pub fn new(setup: ThermalSetup, p: &mut Particles, k: f64, cp: f64, dx: f64, h: f64) -> Self {
         let n = p.len();
         let held: Vec<bool> = (0..n).map(|i| setup.dirichlet_clamped && p.flags[i] & flags::CLAMPED != 0).collect();
+        for i in 0..n {
+            if held[i] {
+                p.temp[i] = setup.ambient;
+            }
+        }
         let mut cond = Conduction::new(setup.lambda_s);
         cond.set_held(&held);
         let mut s = Self {
             setup,
             audit: ThermalAudit::default(),
+            tool: None,
             conductivity: k,
             specific_heat: cp,
-            k: vec![k; n],
             cond,
+            dx,
+            n_work: n,
+            k: vec![k; n],
             held,
             open: vec![false; n],
             area: vec![dx; n],
             rho_cp: vec![0.0; n],
+            vol: vec![0.0; n],
+            x: p.x.clone(),
             rate: vec![0.0; n],
             t_half: p.temp.clone(),
-            dx,
+            search: None,
+            kernel: CubicSpline::new(h),
+            nl_all: NeighbourList::new(),
+            nl_body: NeighbourList::new(),
         };
         s.audit.initial_thermal = s.thermal_energy(p);
         s.audit.thermal = s.audit.initial_thermal;
         s
     }
 
-    /// Δt_th = 0.2 Δx² / α with α = k / (ρ0 c_p) (`mechanics.md`) [s].
-    pub fn step_limit(&self, rho0: f64) -> f64 {
-        0.2 * self.dx * self.dx * rho0 * self.specific_heat / self.conductivity
+    /// Adds a rigid body that exchanges heat with the workpiece where their supports
+    /// overlap. Its particles have volume Δx² and the spacing of the workpiece.
+    pub fn with_tool(mut self, p: &Particles, mut tool: RigidBody, skin: f64) -> Self {
+        let nt = tool.x0.len();
+        if self.setup.dirichlet_clamped {
+            for k in 0..nt {
+                if tool.held[k] {
+                    tool.temp[k] = self.setup.ambient;
+                }
+            }
+        }
+        self.k.extend(std::iter::repeat_n(tool.conductivity, nt));
+        self.held.extend(tool.held.iter().map(|&h| h && self.setup.dirichlet_clamped));
+        self.cond.set_held(&self.held);
+        self.open.extend(std::iter::repeat_n(false, nt));
+        self.area.extend(std::iter::repeat_n(self.dx, nt));
+        self.rho_cp.extend(std::iter::repeat_n(tool.density * tool.specific_heat, nt));
+        self.vol.extend(std::iter::repeat_n(self.dx * self.dx, nt));
+        self.x.extend_from_slice(&tool.x0);
+        self.rate.extend(std::iter::repeat_n(0.0, nt));
+        self.t_half.extend_from_slice(&tool.temp);
+        self.search = Some(NeighbourSearch::new(self.kernel.support_radius(), skin));
+        self.tool = Some(tool);
+        self.audit.initial_thermal = self.thermal_energy(p);
+        self.audit.thermal = self.audit.initial_thermal;
+        self
     }
 
-    /// Σ m c_p T [J m⁻¹].
+    /// Δt_th = 0.2 Δx² / α_max with α = k / (ρ c_p) over the workpiece (at ρ0) and the
+    /// tool (`mechanics.md`) [s].
+    pub fn step_limit(&self, rho0: f64) -> f64 {
+        let mut alpha = self.conductivity / (rho0 * self.specific_heat);
+        if let Some(t) = &self.tool {
+            alpha = alpha.max(t.conductivity / (t.density * t.specific_heat));
+        }
+        0.2 * self.dx * self.dx / alpha
+    }
+
+    /// Σ m c_p T of workpiece and tool [J m⁻¹].
     pub fn thermal_energy(&self, p: &Particles) -> f64 {
-        (0..p.len()).map(|i| p.mass[i] * self.specific_heat * p.temp[i]).sum()
+        let work: f64 = (0..p.len()).map(|i| p.mass[i] * self.specific_heat * p.temp[i]).sum();
+        let tool: f64 = self.tool.as_ref().map_or(0.0, |t| {
+            let m = t.density * self.dx * self.dx;
+            t.temp.iter().map(|&tt| m * t.specific_heat * tt).sum()
+        });
+        work + tool
     }
 
     /// The surface flags of the last step (λ < λ_s).
@@ -152,19 +244,74 @@ impl Thermal {
         for i in 0..p.len() {
             self.t_half[i] = p.temp[i] + half * self.rate[i];
         }
+        if let Some(t) = &self.tool {
+            let n = self.n_work;
+            for (k, &tt) in t.temp.iter().enumerate() {
+                self.t_half[n + k] = tt + half * self.rate[n + k];
+            }
+        }
     }
 
-    /// dT/dt at the half step from the half-step volumes `vol`, densities `rho` and the
-    /// body's neighbour list; returns (surface power, held power) [W m⁻¹].
-    pub(crate) fn rates(&mut self, p: &Particles, vol: &[f64], rho: &[f64], nl: &NeighbourList<2>) -> (f64, f64) {
+    /// dT/dt at the half step (time `t`) from the half-step positions `xh`, volumes `vol`,
+    /// densities `rho` and the workpiece's neighbour list `nl`; returns (surface power,
+    /// held power) [W m⁻¹].
+    pub(crate) fn rates(
+        &mut self,
+        p: &Particles,
+        xh: &[Vector2<f64>],
+        vol: &[f64],
+        rho: &[f64],
+        nl: &NeighbourList<2>,
+        t: f64,
+    ) -> (f64, f64) {
         let model = self.setup.model;
-        self.cond.update_geometry(vol, nl, model == ThermalModel::Enhanced, Par::Rayon);
-        self.cond.div_k_grad(model, &self.t_half, &self.k, vol, nl, Par::Rayon, &mut self.rate);
-        for i in 0..p.len() {
+        let n = self.n_work;
+        for i in 0..n {
+            self.vol[i] = vol[i];
             self.rho_cp[i] = rho[i] * self.specific_heat;
-            self.rate[i] = (self.rate[i] + p.q_plastic[i] + p.q_fric[i]) / self.rho_cp[i];
-            // Open: a surface particle that is neither held nor touching the tool.
-            self.open[i] = self.cond.surface()[i] && !self.held[i] && p.f_ext[i] == nalgebra::Vector2::zeros();
+        }
+        let two_bodies = if let (Some(tool), Some(search)) = (&self.tool, self.search.as_mut()) {
+            self.x[..n].copy_from_slice(xh);
+            for k in 0..tool.x0.len() {
+                self.x[n + k] = tool.position(k, t);
+            }
+            search.update(&self.x, &self.kernel, Par::Rayon, &mut self.nl_all);
+            self.nl_body.retain_from(&self.nl_all, |i, pr| (i < n) == (pr.j() < n));
+            true
+        } else {
+            false
+        };
+        let (nl_all, nl_body) = if two_bodies { (&self.nl_all, &self.nl_body) } else { (nl, nl) };
+        self.cond.update_geometry(&self.vol, nl_body, model == ThermalModel::Enhanced, Par::Rayon);
+        self.cond.div_k_grad_bodies(
+            model,
+            &self.t_half,
+            &self.k,
+            &self.vol,
+            nl_all,
+            nl_body,
+            Par::Rayon,
+            &mut self.rate,
+        );
+        // The heat a Dirichlet layer takes is what conduction carries out of the free
+        // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
+        let mut held = 0.0;
+        for i in 0..self.rate.len() {
+            if !self.held[i] {
+                held -= self.vol[i] * self.rate[i];
+            }
+        }
+        for i in 0..self.rate.len() {
+            let source = if i < n { p.q_plastic[i] + p.q_fric[i] } else { 0.0 };
+            // Heat generated inside a held particle leaves through the Dirichlet layer.
+            if self.held[i] {
+                held += self.vol[i] * source;
+            }
+            self.rate[i] = (self.rate[i] + source) / self.rho_cp[i];
+            // Open: a surface particle that is neither held nor touching the other body.
+            let touching =
+                (i < n && p.f_ext[i] != Vector2::zeros()) || nl_all.neighbours(i).len() != nl_body.neighbours(i).len();
+            self.open[i] = self.cond.surface()[i] && !self.held[i] && !touching;
         }
         let mut loss = 0.0;
         if self.setup.surface_losses {
@@ -172,13 +319,8 @@ impl Thermal {
                 Convection { h: self.setup.convection, ambient: self.setup.ambient },
                 Radiation { emissivity: self.setup.emissivity, sigma: STEFAN_BOLTZMANN, ambient: self.setup.ambient },
             );
-            loss = add_surface_loss(&flux, &self.open, &self.area, vol, &self.rho_cp, &self.t_half, &mut self.rate);
-        }
-        let mut held = 0.0;
-        for i in 0..p.len() {
-            if self.held[i] {
-                held += self.rate[i] * p.mass[i] * self.specific_heat;
-            }
+            loss =
+                add_surface_loss(&flux, &self.open, &self.area, &self.vol, &self.rho_cp, &self.t_half, &mut self.rate);
         }
         Dirichlet { value: self.setup.ambient }.hold_rate(&self.held, &mut self.rate);
         (loss, held)
@@ -192,6 +334,12 @@ impl Thermal {
             p.temp[i] += dt * self.rate[i];
             plastic += vol[i] * p.q_plastic[i];
             friction += vol[i] * p.q_fric[i];
+        }
+        if let Some(t) = self.tool.as_mut() {
+            let n = self.n_work;
+            for (k, tt) in t.temp.iter_mut().enumerate() {
+                *tt += dt * self.rate[n + k];
+            }
         }
         self.audit.plastic_heat += plastic * dt;
         self.audit.frictional_heat += friction * dt;
