@@ -8,12 +8,19 @@ use swarf_thermal::{Conduction, HeatSolver, ThermalModel, thermal_step_limit};
 type V2 = Vector<2>;
 
 fn conduction(x: &[V2], dx: f64) -> (NeighbourList<2>, Vec<f64>, Conduction<2>) {
+    conduction_with(x, dx, false)
+}
+
+fn conduction_with(x: &[V2], dx: f64, refined: bool) -> (NeighbourList<2>, Vec<f64>, Conduction<2>) {
     let kernel = CubicSpline::<2>::new(1.5 * dx);
     let mut search = NeighbourSearch::new(kernel.support_radius(), 0.0);
     let mut nl = NeighbourList::new();
     search.update(x, &kernel, Par::Rayon, &mut nl);
     let vol = vec![dx * dx; x.len()];
     let mut c = Conduction::new(0.75);
+    if refined {
+        c.refine_with_h = Some(kernel.h());
+    }
     c.update_geometry(&vol, &nl, true, Par::Rayon);
     (nl, vol, c)
 }
@@ -32,6 +39,25 @@ fn surface_detection_finds_exactly_the_outer_layer_of_a_square() {
             *p += V2::new(rng.symmetric(), rng.symmetric()) * (jitter * dx);
         }
         let (_, _, c) = conduction(&x, dx);
+        for k in 0..n * n {
+            let (ix, iy) = (k % n, k / n);
+            let outer = ix == 0 || iy == 0 || ix == n - 1 || iy == n - 1;
+            assert_eq!(c.surface()[k], outer, "jitter {jitter}: particle ({ix}, {iy}) λ = {}", c.lambda()[k]);
+        }
+    }
+}
+
+#[test]
+fn refined_surface_detection_finds_exactly_the_outer_layer_of_a_perturbed_square() {
+    for (jitter, seed) in [(0.0, 1), (0.1, 3), (0.2, 4), (0.25, 5)] {
+        let n = 25;
+        let dx = 1.0 / (n - 1) as f64;
+        let mut x = lattice([n, n], dx, V2::zeros());
+        let mut rng = SplitMix64::new(seed);
+        for p in x.iter_mut() {
+            *p += V2::new(rng.symmetric(), rng.symmetric()) * (jitter * dx);
+        }
+        let (_, _, c) = conduction_with(&x, dx, true);
         for k in 0..n * n {
             let (ix, iy) = (k % n, k / n);
             let outer = ix == 0 || iy == 0 || ix == n - 1 || iy == n - 1;
@@ -68,25 +94,35 @@ fn surface_detection_finds_every_exposed_particle_of_a_disc_with_a_hole() {
     let n = (2.0 * ro / dx) as usize + 1;
     let inside = |p: V2| (ri..=ro).contains(&p.norm());
     let x: Vec<V2> = lattice([n, n], dx, V2::repeat(-ro)).into_iter().filter(|p| inside(*p)).collect();
-    let (_, _, c) = conduction(&x, dx);
-    // Exposed: a lattice neighbour (±Δx along an axis) is missing.
-    let mut exposed = 0;
-    let mut flagged_inside = 0;
-    for (i, p) in x.iter().enumerate() {
-        let open =
-            [V2::new(dx, 0.0), V2::new(-dx, 0.0), V2::new(0.0, dx), V2::new(0.0, -dx)].iter().any(|d| !inside(p + d));
-        if open {
-            exposed += 1;
-            assert!(c.surface()[i], "exposed particle at {p:?} not flagged, λ = {}", c.lambda()[i]);
-        } else if c.surface()[i] {
-            flagged_inside += 1;
-            // A curved lattice boundary has a ragged second layer, part of which the λ test
-            // flags too; nothing deeper.
-            let depth = (ro - p.norm()).min(p.norm() - ri);
-            assert!(depth < 2.0 * dx, "particle at {p:?}, {depth:.3} from the boundary, flagged");
+    let mut extra = [0usize; 2];
+    for (k, refined) in [false, true].into_iter().enumerate() {
+        let (_, _, c) = conduction_with(&x, dx, refined);
+        // Exposed: a lattice neighbour (±Δx along an axis) is missing.
+        let mut exposed = 0;
+        for (i, p) in x.iter().enumerate() {
+            let open = [V2::new(dx, 0.0), V2::new(-dx, 0.0), V2::new(0.0, dx), V2::new(0.0, -dx)]
+                .iter()
+                .any(|d| !inside(p + d));
+            if open {
+                exposed += 1;
+                assert!(
+                    c.surface()[i],
+                    "refined {refined}: exposed particle at {p:?} not flagged, λ = {}",
+                    c.lambda()[i]
+                );
+            } else if c.surface()[i] {
+                extra[k] += 1;
+                // A curved lattice boundary has a ragged second layer, part of which the λ
+                // test flags too; nothing deeper.
+                let depth = (ro - p.norm()).min(p.norm() - ri);
+                assert!(depth < 2.0 * dx, "particle at {p:?}, {depth:.3} from the boundary, flagged");
+            }
         }
+        assert!(exposed > 100 && extra[k] < exposed);
+        eprintln!("refined {refined}: {exposed} exposed, {} more flagged", extra[k]);
     }
-    assert!(exposed > 100 && flagged_inside < exposed);
+    // The scan-region test removes most of the second-layer flags.
+    assert!(extra[1] * 4 < extra[0], "{extra:?}");
 }
 
 #[test]

@@ -64,6 +64,6 @@ pub use brookshaw::{brookshaw_div_k_grad, brookshaw_laplacian, harmonic_mean};
 pub use fatehi_manzari::{FmfsCorrection, FmfsEntry, fmfs_laplacian};
 pub use randles_libersky::{
     DEFAULT_MIN_RCOND, Renormalisation, RlMatrix, corrected_gradient, corrected_vector_gradient, gradient,
-    surface_indicator,
+    surface_indicator, surface_refined,
 };
 pub use swarf_kernel::Par;

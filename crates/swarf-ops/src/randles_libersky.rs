@@ -120,6 +120,60 @@ pub fn surface_indicator<const D: usize>(rl: &Renormalisation<D>, par: Par, out:
     });
 }
 
+/// Marrone et al. (2010), second step: refines the flags `lambda < lambda_s` with the
+/// normal n_i = ν/|ν|, ν = −M_i⁻¹ Σ_j V_j ∇W_ij, and the scan region ("umbrella") of a
+/// candidate: a particle stays a surface particle only if no neighbour j lies in it, that is
+/// neither |r_ji| < √2 h with the angle between r_ji and n below 45°, nor |r_ji| ≥ √2 h with
+/// |x_j − (x_i + h n)| < h. Particles with λ < 0.2 are surface particles without the test.
+/// `h` is the smoothing length [m]; `out[i]` is true for surface particles.
+pub fn surface_refined<const D: usize>(
+    rl: &Renormalisation<D>,
+    lambda: &[f64],
+    lambda_s: f64,
+    vol: &[f64],
+    nl: &NeighbourList<D>,
+    h: f64,
+    par: Par,
+    out: &mut [bool],
+) {
+    assert_eq!(lambda.len(), nl.len(), "one λ per particle");
+    assert_eq!(out.len(), nl.len(), "one output per particle");
+    let sqrt2h2 = 2.0 * h * h;
+    for_each_mut(out, par, |i, o| {
+        let l = lambda[i];
+        if l >= lambda_s {
+            *o = false;
+            return;
+        }
+        if l < 0.2 {
+            *o = true;
+            return;
+        }
+        let mut nu = Vector::<D>::zeros();
+        for p in nl.neighbours(i) {
+            nu -= p.rji * (vol[p.j()] * p.f);
+        }
+        let nu = rl.get(i).m_inv_t.transpose() * nu;
+        let norm = nu.norm();
+        if !(norm > 0.0) {
+            *o = true;
+            return;
+        }
+        let n = nu / norm;
+        let blocked = nl.neighbours(i).iter().any(|p| {
+            let r2 = p.r * p.r;
+            if r2 < sqrt2h2 {
+                let along = p.rji.dot(&n);
+                // Angle below 45°: the along-normal part exceeds the across part.
+                along > 0.0 && 2.0 * along * along > r2
+            } else {
+                (p.rji - n * h).norm_squared() < h * h
+            }
+        });
+        *o = !blocked;
+    });
+}
+
 /// The plain SPH gradient Σ_j V_j (φ_j − φ_i) ∇W_ij [φ/m]; first order inside a full
 /// support, inconsistent at a boundary.
 pub fn gradient<const D: usize>(phi: &[f64], vol: &[f64], nl: &NeighbourList<D>, par: Par, out: &mut [Vector<D>]) {

@@ -3,6 +3,7 @@
 use swarf_kernel::{NeighbourList, Par, Vector};
 use swarf_ops::{
     FmfsCorrection, Renormalisation, brookshaw_div_k_grad, corrected_gradient, fmfs_laplacian, surface_indicator,
+    surface_refined,
 };
 
 /// Which Laplacian a particle set uses (`thermal.md`).
@@ -26,6 +27,9 @@ pub fn thermal_step_limit(rho_cp: &[f64], k: &[f64], h: f64) -> f64 {
 pub struct Conduction<const D: usize> {
     /// Surface threshold λ_s.
     pub lambda_s: f64,
+    /// With `Some(h)`, candidates λ < λ_s are refined by Marrone's scan-region test with
+    /// smoothing length h [m]; with `None`, λ < λ_s alone decides.
+    pub refine_with_h: Option<f64>,
     rl: Renormalisation<D>,
     fm: FmfsCorrection<D>,
     lambda: Vec<f64>,
@@ -42,6 +46,7 @@ impl<const D: usize> Conduction<D> {
     pub fn new(lambda_s: f64) -> Self {
         Self {
             lambda_s,
+            refine_with_h: None,
             rl: Renormalisation::new(),
             fm: FmfsCorrection::new(),
             lambda: Vec::new(),
@@ -62,6 +67,9 @@ impl<const D: usize> Conduction<D> {
         surface_indicator(&self.rl, par, &mut self.lambda);
         self.surface.clear();
         self.surface.extend(self.lambda.iter().map(|&l| l < self.lambda_s));
+        if let Some(h) = self.refine_with_h {
+            surface_refined(&self.rl, &self.lambda, self.lambda_s, vol, nl, h, par, &mut self.surface);
+        }
         if fmfs {
             self.fm.compute(vol, nl, &self.rl, par);
         }
