@@ -155,7 +155,8 @@ pub fn surface_refined<const D: usize>(
         }
         let nu = rl.get(i).m_inv_t.transpose() * nu;
         let norm = nu.norm();
-        if !(norm > 0.0) {
+        // A zero or NaN normal (an isolated particle): keep the flag.
+        if norm.is_nan() || norm == 0.0 {
             *o = true;
             return;
         }
