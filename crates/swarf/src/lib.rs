@@ -8,6 +8,7 @@ pub mod material_point;
 pub mod particles;
 pub mod solid;
 pub mod thermal;
+pub mod tool;
 pub mod vtk;
 
 pub use particles::Particles;

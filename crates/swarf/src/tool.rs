@@ -1,0 +1,311 @@
+//! The cutting tool: a rigid convex polygon with a circular cutting edge, moving at constant
+//! velocity, with penalty contact and Coulomb friction against the workpiece particles
+//! (`shared/spec/mechanics.md`, `cases.md`).
+//!
+//! Geometry, in the workpiece frame at t = 0: the rake face leads (it faces +x, the
+//! cutting direction) and is tilted back by the rake angle γ; the flank face rises
+//! backwards from the cutting edge at the clearance angle α; the two are joined by an arc
+//! of radius r_β whose lowest point is at height `edge_y`.
+
+use nalgebra::Vector2;
+use rayon::prelude::*;
+use swarf_material::coulomb_friction;
+
+use crate::particles::Particles;
+use crate::solid::ExternalForces;
+
+/// The shape of the tool.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToolGeometry {
+    /// Rake angle γ [rad].
+    pub rake: f64,
+    /// Clearance angle α [rad].
+    pub clearance: f64,
+    /// Cutting-edge radius r_β [m].
+    pub edge_radius: f64,
+    /// Length of the rake and flank faces from the edge [m] (the tool's size).
+    pub size: f64,
+    /// Position of the lowest point of the edge arc at t = 0 [m].
+    pub edge: Vector2<f64>,
+}
+
+/// The nearest feature of the tool outline to a point inside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Penetration {
+    /// Signed distance to the outline, negative inside [m].
+    pub gap: f64,
+    /// Outward unit normal of the nearest feature.
+    pub normal: Vector2<f64>,
+}
+
+impl ToolGeometry {
+    /// Outward normal of the rake face, (cos γ, sin γ).
+    pub fn rake_normal(&self) -> Vector2<f64> {
+        Vector2::new(self.rake.cos(), self.rake.sin())
+    }
+    /// Outward normal of the flank face, (−sin α, −cos α).
+    pub fn flank_normal(&self) -> Vector2<f64> {
+        Vector2::new(-self.clearance.sin(), -self.clearance.cos())
+    }
+    /// Direction up the rake face, (−sin γ, cos γ).
+    pub fn rake_direction(&self) -> Vector2<f64> {
+        Vector2::new(-self.rake.sin(), self.rake.cos())
+    }
+    /// Direction back along the flank face, (−cos α, sin α).
+    pub fn flank_direction(&self) -> Vector2<f64> {
+        Vector2::new(-self.clearance.cos(), self.clearance.sin())
+    }
+    /// Centre of the edge arc at t = 0.
+    pub fn arc_centre(&self) -> Vector2<f64> {
+        self.edge + Vector2::new(0.0, self.edge_radius)
+    }
+    /// Where the arc meets the rake face (t = 0).
+    pub fn rake_tangent(&self) -> Vector2<f64> {
+        self.arc_centre() + self.rake_normal() * self.edge_radius
+    }
+    /// Where the arc meets the flank face (t = 0).
+    pub fn flank_tangent(&self) -> Vector2<f64> {
+        self.arc_centre() + self.flank_normal() * self.edge_radius
+    }
+
+    /// The outline's faces as (point on the face, outward normal): rake, flank, top
+    /// (closing the rake face) and back (closing the flank face).
+    fn faces(&self) -> [(Vector2<f64>, Vector2<f64>); 4] {
+        let top = self.rake_tangent() + self.rake_direction() * self.size;
+        let back = self.flank_tangent() + self.flank_direction() * self.size;
+        [
+            (self.rake_tangent(), self.rake_normal()),
+            (self.flank_tangent(), self.flank_normal()),
+            (top, Vector2::new(0.0, 1.0)),
+            (back, Vector2::new(-1.0, 0.0)),
+        ]
+    }
+
+    /// The penetration of point `p` (in the tool's frame at t = 0) if it lies inside the
+    /// outline, with the outward normal of the nearest feature (face or edge arc).
+    pub fn penetration(&self, p: Vector2<f64>) -> Option<Penetration> {
+        let faces = self.faces();
+        let mut worst = (f64::NEG_INFINITY, Vector2::zeros());
+        for (q, n) in faces {
+            let s = (p - q).dot(&n);
+            if s >= 0.0 {
+                return None;
+            }
+            if s > worst.0 {
+                worst = (s, n);
+            }
+        }
+        // Below the rake tangent point and before the flank tangent point, the rounded edge
+        // replaces the corner of the two faces.
+        let c = self.arc_centre();
+        let below_rake = (p - self.rake_tangent()).dot(&self.rake_direction()) < 0.0;
+        let before_flank = (p - self.flank_tangent()).dot(&self.flank_direction()) < 0.0;
+        if below_rake && before_flank {
+            let d = p - c;
+            let r = d.norm();
+            let gap = r - self.edge_radius;
+            if gap >= 0.0 {
+                return None;
+            }
+            let normal = if r > 0.0 { d / r } else { (self.rake_normal() + self.flank_normal()).normalize() };
+            return Some(Penetration { gap, normal });
+        }
+        Some(Penetration { gap: worst.0, normal: worst.1 })
+    }
+
+    /// Points on a square lattice of spacing `dx` inside the outline at t = 0 (the tool's
+    /// thermal particles), the lattice aligned with the workpiece's at `origin`.
+    pub fn sample(&self, dx: f64, origin: Vector2<f64>) -> Vec<Vector2<f64>> {
+        let faces = self.faces();
+        let corners = [self.rake_tangent(), self.flank_tangent(), faces[2].0, faces[3].0, self.edge];
+        let lo = corners.iter().fold(Vector2::repeat(f64::INFINITY), |a, c| a.inf(c)) - Vector2::repeat(dx);
+        let hi = corners.iter().fold(Vector2::repeat(f64::NEG_INFINITY), |a, c| a.sup(c)) + Vector2::repeat(dx);
+        let i0 = ((lo - origin) / dx).map(|v| v.floor() as i64);
+        let i1 = ((hi - origin) / dx).map(|v| v.ceil() as i64);
+        let mut out = Vec::new();
+        for iy in i0.y..=i1.y {
+            for ix in i0.x..=i1.x {
+                let p = origin + Vector2::new(ix as f64, iy as f64) * dx;
+                if self.penetration(p).is_some() {
+                    out.push(p);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Contact and friction between the tool and the workpiece particles.
+#[derive(Clone, Debug)]
+pub struct ToolContact {
+    /// Shape at t = 0.
+    pub geometry: ToolGeometry,
+    /// Tool velocity [m s⁻¹].
+    pub velocity: Vector2<f64>,
+    /// Penalty factor κ [–] (0.1 in `mechanics.md`).
+    pub kappa: f64,
+    /// Coulomb friction coefficient μ [–].
+    pub friction: f64,
+    /// Fraction of frictional work turned into heat η [–].
+    pub heat_fraction: f64,
+    /// The force of the workpiece on the tool of the last evaluation [N m⁻¹].
+    pub force: Vector2<f64>,
+    /// The deepest penetration of the last evaluation [m] (≥ 0).
+    pub max_penetration: f64,
+    /// Particles in contact at the last evaluation.
+    pub in_contact: usize,
+}
+
+impl ToolContact {
+    /// The tool's displacement at time `t` [m].
+    pub fn displacement(&self, t: f64) -> Vector2<f64> {
+        self.velocity * t
+    }
+}
+
+impl ExternalForces for ToolContact {
+    fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles) {
+        let shift = self.displacement(t);
+        let (geo, vt, kappa, mu, eta) = (self.geometry, self.velocity, self.kappa, self.friction, self.heat_fraction);
+        let mass = &state.mass;
+        let rho = &state.rho;
+        (&mut state.f_ext[..], &mut state.f_fric[..], &mut state.q_fric[..])
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(i, (f_ext, f_fric, q_fric))| match geo.penetration(x[i] - shift) {
+                None => {
+                    *f_ext = Vector2::zeros();
+                    *f_fric = Vector2::zeros();
+                    *q_fric = 0.0;
+                }
+                Some(pen) => {
+                    let m = mass[i];
+                    let n = pen.normal;
+                    // f_N = −κ m g_N n / Δt², along the outward normal.
+                    let f_n = n * (-kappa * m * pen.gap / (dt * dt));
+                    let v_rel = v[i] - vt;
+                    let v_slip = v_rel - n * v_rel.dot(&n);
+                    // The old friction force, without its normal part (the normal may turn).
+                    let old = *f_fric - n * f_fric.dot(&n);
+                    let s = coulomb_friction([old.x, old.y], [v_slip.x, v_slip.y], f_n.norm(), mu, kappa, m, dt);
+                    let f_t = Vector2::new(s.force[0], s.force[1]);
+                    *f_ext = f_n + f_t;
+                    *f_fric = f_t;
+                    *q_fric = if s.slipping { eta * rho[i] * f_t.norm() * v_slip.norm() / m } else { 0.0 };
+                }
+            });
+        // Sums in index order: the same bits on any number of threads.
+        let mut force = Vector2::zeros();
+        let mut deepest: f64 = 0.0;
+        let mut count = 0;
+        for i in 0..x.len() {
+            if state.f_ext[i] != Vector2::zeros() {
+                force -= state.f_ext[i];
+                count += 1;
+                if let Some(p) = geo.penetration(x[i] - shift) {
+                    deepest = deepest.max(-p.gap);
+                }
+            }
+        }
+        self.force = force;
+        self.max_penetration = deepest;
+        self.in_contact = count;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tool() -> ToolGeometry {
+        ToolGeometry {
+            rake: 0.0,
+            clearance: 7f64.to_radians(),
+            edge_radius: 2.8e-6,
+            size: 0.4e-3,
+            edge: Vector2::new(0.0, 0.2e-3),
+        }
+    }
+
+    #[test]
+    fn outline_features_and_normals() {
+        let g = tool();
+        // The arc meets the faces where they are tangent to it.
+        assert!((g.rake_tangent() - Vector2::new(2.8e-6, 0.2e-3 + 2.8e-6)).norm() < 1e-15);
+        assert!((g.rake_normal().dot(&g.rake_direction())).abs() < 1e-15);
+        assert!((g.flank_normal().dot(&g.flank_direction())).abs() < 1e-15);
+        // A point just behind the rake face, well above the edge: pushed out along +x.
+        let p = g.penetration(Vector2::new(2.0e-6, 0.25e-3)).unwrap();
+        assert!((p.gap + 0.8e-6).abs() < 1e-12 && (p.normal - Vector2::new(1.0, 0.0)).norm() < 1e-12);
+        // Just above the flank face: pushed out along the flank normal, down and back.
+        let q = g.flank_tangent() + g.flank_direction() * 50e-6 + Vector2::new(0.0, 0.5e-6);
+        let pq = g.penetration(q).unwrap();
+        assert!((pq.normal - g.flank_normal()).norm() < 1e-12);
+        assert!((pq.gap + 0.5e-6 * g.clearance.cos()).abs() < 1e-12);
+        // Inside the rounded edge: the normal is radial.
+        let c = g.arc_centre();
+        let r = g.penetration(c + Vector2::new(1.0, -1.0).normalize() * 2.0e-6).unwrap();
+        assert!((r.gap + 0.8e-6).abs() < 1e-12);
+        assert!((r.normal - Vector2::new(1.0, -1.0).normalize()).norm() < 1e-12);
+        // Outside: in front of the rake face, below the edge, in the corner region.
+        assert!(g.penetration(Vector2::new(5e-6, 0.25e-3)).is_none());
+        assert!(g.penetration(Vector2::new(0.0, 0.2e-3 - 1e-9)).is_none());
+        assert!(g.penetration(c + Vector2::new(1.0, -1.0).normalize() * 2.9e-6).is_none());
+    }
+
+    #[test]
+    fn sampled_particles_lie_inside() {
+        let g = tool();
+        let dx = 7.5e-6;
+        let pts = g.sample(dx, Vector2::zeros());
+        assert!(!pts.is_empty());
+        assert!(pts.iter().all(|p| g.penetration(*p).is_some()));
+        // About the area of the outline (≈ size² for small angles) over Δx².
+        let expected = g.size * g.size / (dx * dx);
+        assert!((pts.len() as f64 / expected - 1.0).abs() < 0.15, "{} against {expected}", pts.len());
+    }
+
+    #[test]
+    fn contact_pushes_out_and_friction_opposes_slip() {
+        let g = tool();
+        let mut c = ToolContact {
+            geometry: g,
+            velocity: Vector2::new(5.0, 0.0),
+            kappa: 0.1,
+            friction: 0.35,
+            heat_fraction: 1.0,
+            force: Vector2::zeros(),
+            max_penetration: 0.0,
+            in_contact: 0,
+        };
+        let mut p = Particles::default();
+        let dx = 7.5e-6;
+        // A shallow penetration of 1 nm, so that the Coulomb limit μ f_N is below the stick
+        // predictor κ m |v_t| / Δt.
+        p.push(Vector2::new(2.8e-6 - 1e-9, 0.25e-3), 4430.0, 4430.0 * dx * dx, 300.0);
+        p.push(Vector2::new(50e-6, 0.25e-3), 4430.0, 4430.0 * dx * dx, 300.0);
+        // The first particle slides up the rake face (the chip), the second is free.
+        let v = vec![Vector2::new(5.0, 3.0), Vector2::zeros()];
+        let x = p.x.clone();
+        let dt = 5e-10;
+        c.apply(0.0, dt, &x, &v, &mut p);
+        let f = p.f_ext[0];
+        let m = p.mass[0];
+        let f_n = 0.1 * m * 1e-9 / (dt * dt);
+        assert!(0.35 * f_n < 0.1 * m * 3.0 / dt);
+        assert!((f.x - f_n).abs() < 1e-9 * f_n, "normal force {}", f.x);
+        // Slip of 3 m/s upwards: the stick predictor exceeds μ f_N, so the force sits on the
+        // cone, pointing down.
+        assert!((f.y + 0.35 * f_n).abs() < 1e-9 * f_n, "friction {} normal {} expected normal {f_n}", f.y, f.x);
+        assert!(p.q_fric[0] > 0.0);
+        assert_eq!(p.f_ext[1], Vector2::zeros());
+        assert_eq!(c.in_contact, 1);
+        assert!((c.force + f).norm() < 1e-15 * f.norm());
+        assert!((c.max_penetration - 1e-9).abs() < 1e-15);
+        // The tool moves in +x: later the same point is deeper inside.
+        c.apply(2e-7, dt, &x, &v, &mut p);
+        assert_eq!(c.in_contact, 1);
+        assert!((c.max_penetration - (1e-9 + 5.0 * 2e-7)).abs() < 1e-12);
+    }
+}
