@@ -4,6 +4,8 @@
 //! ([`particles`]), the elasto-plastic solid ([`solid`]), a homogeneous material point for
 //! verification ([`material_point`]), and ParaView output ([`vtk`]).
 
+pub mod case;
+pub mod cutting;
 pub mod material_point;
 pub mod particles;
 pub mod solid;

@@ -1,0 +1,387 @@
+//! Case files: a cut described in TOML, SI units (angles in degrees), every field required
+//! and unknown keys rejected. `--set KEY=VALUE` edits the parsed tree before it is checked.
+
+use serde::{Deserialize, Serialize};
+
+/// The workpiece material (Johnson–Cook solid).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolidMaterial {
+    /// Density ρ0 [kg m⁻³].
+    pub density: f64,
+    /// Young's modulus E [Pa].
+    pub young: f64,
+    /// Poisson's ratio ν [–].
+    pub poisson: f64,
+    /// Heat conductivity k [W m⁻¹ K⁻¹].
+    pub conductivity: f64,
+    /// Specific heat c_p [J kg⁻¹ K⁻¹].
+    pub specific_heat: f64,
+    /// Johnson–Cook A [Pa].
+    pub jc_a: f64,
+    /// Johnson–Cook B [Pa].
+    pub jc_b: f64,
+    /// Johnson–Cook C [–].
+    pub jc_c: f64,
+    /// Johnson–Cook m [–].
+    pub jc_m: f64,
+    /// Johnson–Cook n [–].
+    pub jc_n: f64,
+    /// Reference strain rate ε̇_0 [s⁻¹].
+    pub reference_strain_rate: f64,
+    /// Reference temperature T_r [K].
+    pub reference_temperature: f64,
+    /// Melting temperature T_m [K].
+    pub melting_temperature: f64,
+    /// Fraction of plastic work turned into heat χ [–].
+    pub taylor_quinney: f64,
+}
+
+/// The workpiece.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Workpiece {
+    /// Length l_x [m].
+    pub length: f64,
+    /// Height l_y [m].
+    pub height: f64,
+    /// Particles over the height; Δx = l_y / (n − 1).
+    pub particles_over_height: usize,
+    /// Uncut chip thickness t_u [m].
+    pub uncut_chip_thickness: f64,
+    /// Material.
+    pub material: SolidMaterial,
+}
+
+/// The tool.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tool {
+    /// Rake angle γ [°].
+    pub rake_angle_deg: f64,
+    /// Clearance angle α [°].
+    pub clearance_angle_deg: f64,
+    /// Cutting-edge radius r_β [m].
+    pub edge_radius: f64,
+    /// Length of the rake and flank faces [m].
+    pub size: f64,
+    /// Cutting speed v_c [m s⁻¹] (318.5 m/min = 5.3083 m/s).
+    pub speed: f64,
+    /// Density [kg m⁻³].
+    pub density: f64,
+    /// Heat conductivity [W m⁻¹ K⁻¹].
+    pub conductivity: f64,
+    /// Specific heat [J kg⁻¹ K⁻¹].
+    pub specific_heat: f64,
+}
+
+/// The cut.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cut {
+    /// Cut distance l_c [m].
+    pub distance: f64,
+    /// Start of the steady window, as a fraction of the cut distance [–].
+    pub steady_from: f64,
+}
+
+/// Contact and friction.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// Coulomb friction coefficient μ [–].
+    pub friction: f64,
+    /// Fraction of frictional work turned into heat η [–].
+    pub heat_fraction: f64,
+}
+
+/// Which thermal model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelName {
+    /// Brookshaw everywhere, insulated surfaces.
+    Reference,
+    /// FMFS inside, Dirichlet clamped layers, convection and radiation.
+    Enhanced,
+}
+
+/// The thermal model and its constants.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Thermal {
+    /// "reference" or "enhanced".
+    pub model: ModelName,
+    /// Ambient and initial temperature T∞ [K].
+    pub ambient: f64,
+    /// Convection coefficient h_c [W m⁻² K⁻¹].
+    pub convection: f64,
+    /// Emissivity ε [–].
+    pub emissivity: f64,
+}
+
+/// Output settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Number of ParaView frames over the cut.
+    pub frames: usize,
+    /// Force samples written to forces.csv over the cut.
+    pub force_samples: usize,
+}
+
+/// A complete case.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Workpiece.
+    pub workpiece: Workpiece,
+    /// Tool.
+    pub tool: Tool,
+    /// Cut.
+    pub cut: Cut,
+    /// Contact.
+    pub contact: Contact,
+    /// Thermal model.
+    pub thermal: Thermal,
+    /// Output.
+    pub output: Output,
+}
+
+/// A case that could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CaseError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The TOML did not parse or did not match the case structure.
+    #[error("{file}: {message}")]
+    Invalid {
+        /// The file (or "--set").
+        file: String,
+        /// What is wrong, with the key.
+        message: String,
+    },
+}
+
+impl Case {
+    /// The main case `ti6al4v-318` of `cases.md` at `n` particles over the height.
+    pub fn ti6al4v_318(n: usize) -> Self {
+        Case {
+            workpiece: Workpiece {
+                length: 3e-3,
+                height: 0.3e-3,
+                particles_over_height: n,
+                uncut_chip_thickness: 0.1e-3,
+                material: SolidMaterial {
+                    density: 4430.0,
+                    young: 113.8e9,
+                    poisson: 0.35,
+                    conductivity: 7.3,
+                    specific_heat: 580.0,
+                    jc_a: 862e6,
+                    jc_b: 331e6,
+                    jc_c: 0.01,
+                    jc_m: 0.8,
+                    jc_n: 0.35,
+                    reference_strain_rate: 1.0,
+                    reference_temperature: 300.0,
+                    melting_temperature: 1878.0,
+                    taylor_quinney: 0.9,
+                },
+            },
+            tool: Tool {
+                rake_angle_deg: 0.0,
+                clearance_angle_deg: 7.0,
+                edge_radius: 2.8e-6,
+                size: 0.4e-3,
+                speed: 318.5 / 60.0,
+                density: 15_250.0,
+                conductivity: 88.0,
+                specific_heat: 292.0,
+            },
+            cut: Cut { distance: 2e-3, steady_from: 0.1 },
+            contact: Contact { friction: 0.35, heat_fraction: 1.0 },
+            thermal: Thermal { model: ModelName::Enhanced, ambient: 300.0, convection: 50.0, emissivity: 0.3 },
+            output: Output { frames: 40, force_samples: 400 },
+        }
+    }
+
+    /// The built-in default: the main case, coarse (11 particles over the height, a 1 mm
+    /// workpiece, 0.3 mm of cut), a few minutes on two cores.
+    pub fn builtin_default() -> Self {
+        let mut c = Self::ti6al4v_318(11);
+        c.workpiece.length = 1e-3;
+        c.cut.distance = 0.3e-3;
+        c.output.frames = 20;
+        c
+    }
+
+    /// Parses `text` (from `file`), applies the `--set KEY=VALUE` edits, and checks it.
+    pub fn parse(file: &str, text: &str, sets: &[String]) -> Result<Self, CaseError> {
+        let invalid = |file: &str, message: String| CaseError::Invalid { file: file.into(), message };
+        let mut value: toml::Table = toml::from_str(text).map_err(|e| invalid(file, e.to_string()))?;
+        for s in sets {
+            let (key, raw) = s.split_once('=').ok_or_else(|| invalid("--set", format!("'{s}' is not KEY=VALUE")))?;
+            let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+                .ok()
+                .and_then(|mut t| t.remove("v"))
+                .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+            let mut table = &mut value;
+            let parts: Vec<&str> = key.split('.').collect();
+            for part in &parts[..parts.len() - 1] {
+                table = table
+                    .get_mut(*part)
+                    .and_then(|v| v.as_table_mut())
+                    .ok_or_else(|| invalid("--set", format!("'{key}': there is no section '{part}'")))?;
+            }
+            let last = parts[parts.len() - 1];
+            if !table.contains_key(last) {
+                return Err(invalid("--set", format!("'{key}': there is no key '{last}' in that section")));
+            }
+            table.insert(last.to_string(), parsed);
+        }
+        let case: Case = value.try_into().map_err(|e: toml::de::Error| invalid(file, e.to_string()))?;
+        case.check().map_err(|m| invalid(file, m))?;
+        Ok(case)
+    }
+
+    /// Reads and checks a case file.
+    pub fn load(path: &std::path::Path, sets: &[String]) -> Result<Self, CaseError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io { file: file.clone(), source })?;
+        Self::parse(&file, &text, sets)
+    }
+
+    /// The case as TOML, every field written.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a case serialises")
+    }
+
+    /// Physical sense of the values: the key, the value, what is allowed.
+    pub fn check(&self) -> Result<(), String> {
+        let w = &self.workpiece;
+        let m = &w.material;
+        let positive = [
+            ("workpiece.length", w.length),
+            ("workpiece.height", w.height),
+            ("workpiece.uncut_chip_thickness", w.uncut_chip_thickness),
+            ("workpiece.material.density", m.density),
+            ("workpiece.material.young", m.young),
+            ("workpiece.material.conductivity", m.conductivity),
+            ("workpiece.material.specific_heat", m.specific_heat),
+            ("workpiece.material.reference_strain_rate", m.reference_strain_rate),
+            ("tool.size", self.tool.size),
+            ("tool.speed", self.tool.speed),
+            ("tool.density", self.tool.density),
+            ("tool.conductivity", self.tool.conductivity),
+            ("tool.specific_heat", self.tool.specific_heat),
+            ("cut.distance", self.cut.distance),
+            ("thermal.ambient", self.thermal.ambient),
+        ];
+        for (k, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{k} = {v}: must be a finite number > 0"));
+            }
+        }
+        let ranges = [
+            ("workpiece.material.poisson", m.poisson, -1.0, 0.5, false),
+            ("workpiece.material.taylor_quinney", m.taylor_quinney, 0.0, 1.0, true),
+            ("contact.friction", self.contact.friction, 0.0, 10.0, true),
+            ("contact.heat_fraction", self.contact.heat_fraction, 0.0, 1.0, true),
+            ("thermal.emissivity", self.thermal.emissivity, 0.0, 1.0, true),
+            ("cut.steady_from", self.cut.steady_from, 0.0, 1.0, false),
+            ("tool.rake_angle_deg", self.tool.rake_angle_deg, -45.0, 45.0, true),
+            ("tool.clearance_angle_deg", self.tool.clearance_angle_deg, 0.0, 45.0, false),
+        ];
+        for (k, v, lo, hi, closed) in ranges {
+            let ok = if closed { v >= lo && v <= hi } else { v > lo && v < hi };
+            if !(v.is_finite() && ok) {
+                let (a, b) = if closed { ('[', ']') } else { ('(', ')') };
+                return Err(format!("{k} = {v}: must be in {a}{lo}, {hi}{b}"));
+            }
+        }
+        for (k, v) in [
+            ("workpiece.material.jc_a", m.jc_a),
+            ("workpiece.material.jc_b", m.jc_b),
+            ("workpiece.material.jc_c", m.jc_c),
+            ("workpiece.material.jc_m", m.jc_m),
+            ("workpiece.material.jc_n", m.jc_n),
+            ("tool.edge_radius", self.tool.edge_radius),
+            ("thermal.convection", self.thermal.convection),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{k} = {v}: must be a finite number ≥ 0"));
+            }
+        }
+        if m.reference_temperature >= m.melting_temperature {
+            return Err(format!(
+                "workpiece.material.reference_temperature = {}: must be below melting_temperature = {}",
+                m.reference_temperature, m.melting_temperature
+            ));
+        }
+        if w.particles_over_height < 5 {
+            return Err(format!("workpiece.particles_over_height = {}: must be at least 5", w.particles_over_height));
+        }
+        if w.uncut_chip_thickness >= w.height {
+            return Err(format!(
+                "workpiece.uncut_chip_thickness = {}: must be below workpiece.height = {}",
+                w.uncut_chip_thickness, w.height
+            ));
+        }
+        if self.cut.distance >= w.length {
+            return Err(format!("cut.distance = {}: must be below workpiece.length = {}", self.cut.distance, w.length));
+        }
+        if self.output.frames == 0 || self.output.force_samples == 0 {
+            return Err("output.frames and output.force_samples: must be at least 1".into());
+        }
+        Ok(())
+    }
+
+    /// The particle spacing Δx [m].
+    pub fn dx(&self) -> f64 {
+        self.workpiece.height / (self.workpiece.particles_over_height - 1) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_sets() {
+        let c = Case::builtin_default();
+        let text = c.to_toml();
+        let back = Case::parse("x.toml", &text, &[]).unwrap();
+        assert_eq!(back, c);
+        let sets = vec![
+            "workpiece.particles_over_height=21".to_string(),
+            "cut.distance=0.5e-3".to_string(),
+            "contact.friction=0.5".to_string(),
+            "thermal.model=reference".to_string(),
+        ];
+        let s = Case::parse("x.toml", &text, &sets).unwrap();
+        assert_eq!(s.workpiece.particles_over_height, 21);
+        assert_eq!(s.cut.distance, 0.5e-3);
+        assert_eq!(s.contact.friction, 0.5);
+        assert_eq!(s.thermal.model, ModelName::Reference);
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let text = Case::builtin_default().to_toml();
+        let e = Case::parse("x.toml", &text, &["contact.friction=-1".into()]).unwrap_err().to_string();
+        assert!(e.contains("contact.friction") && e.contains("-1"), "{e}");
+        let e = Case::parse("x.toml", &text, &["contact.fricton=0.2".into()]).unwrap_err().to_string();
+        assert!(e.contains("fricton"), "{e}");
+        let e = Case::parse("x.toml", &text.replace("[cut]", "[cut]\nspeed = 3.0"), &[]).unwrap_err().to_string();
+        assert!(e.contains("speed"), "{e}");
+        let e = Case::parse("x.toml", "", &[]).unwrap_err().to_string();
+        assert!(e.contains("x.toml") && e.contains("workpiece"), "{e}");
+    }
+}

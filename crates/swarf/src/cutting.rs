@@ -1,0 +1,284 @@
+//! Orthogonal cutting: a case turned into a solver run, with its outputs (forces.csv,
+//! case.toml, summary.json, a ParaView series) written as the run goes.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector2;
+use swarf_material::presets::Material;
+use swarf_material::{Elastic, JohnsonCook};
+use swarf_thermal::ThermalModel;
+
+use crate::case::{Case, ModelName};
+use crate::particles::{Particles, flags};
+use crate::solid::{Solid, SolidParams, StepError};
+use crate::thermal::{RigidBody, ThermalSetup};
+use crate::tool::{ToolContact, ToolGeometry};
+use crate::vtk::{Field, VtuSeries, write_atomic};
+
+/// The numbers a run reports.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Summary {
+    /// Mean cutting force over the steady window [N/mm].
+    pub fc_mean_n_per_mm: f64,
+    /// Mean thrust force over the steady window [N/mm].
+    pub ft_mean_n_per_mm: f64,
+    /// The steady window [mm of cut].
+    pub steady_window_mm: [f64; 2],
+    /// Largest temperature [K].
+    pub max_temperature_k: f64,
+    /// Largest plastic strain [–].
+    pub max_plastic_strain: f64,
+    /// Energy audit imbalance over the heat generated [–].
+    pub energy_imbalance_rel: f64,
+    /// Deepest penetration of a workpiece particle into the tool over Δx [–].
+    pub max_tool_penetration_over_dx: f64,
+    /// Workpiece particles.
+    pub particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall time [s].
+    pub wall_seconds: f64,
+    /// Particle-steps per second.
+    pub particle_steps_per_second: f64,
+    /// Rayon threads.
+    pub threads: usize,
+    /// "reference" or "enhanced".
+    pub thermal_model: String,
+    /// Friction coefficient.
+    pub friction: f64,
+    /// Heat generated (plastic, frictional) and lost (surface, Dirichlet) [J/m].
+    pub heat_j_per_m: [f64; 4],
+    /// Set when the run stopped early.
+    pub stopped: Option<String>,
+}
+
+/// The material of the case's workpiece.
+pub fn material(case: &Case) -> Material {
+    let m = &case.workpiece.material;
+    Material {
+        name: "workpiece",
+        elastic: Elastic { young: m.young, poisson: m.poisson, density: m.density },
+        johnson_cook: JohnsonCook {
+            a: m.jc_a,
+            b: m.jc_b,
+            c: m.jc_c,
+            m: m.jc_m,
+            n: m.jc_n,
+            eps_dot_0: m.reference_strain_rate,
+            t_ref: m.reference_temperature,
+            t_melt: m.melting_temperature,
+        },
+        conductivity: m.conductivity,
+        specific_heat: m.specific_heat,
+        taylor_quinney: m.taylor_quinney,
+    }
+}
+
+/// The solver, the tool contact, and the tool's particles for `case`. The tool moves in +x
+/// at the cutting speed; the workpiece stays; its bottom row and right column are clamped.
+pub fn build(case: &Case) -> (Solid, ToolContact) {
+    let w = &case.workpiece;
+    let dx = case.dx();
+    let ambient = case.thermal.ambient;
+    let mat = material(case);
+    let mut p = Particles::default();
+    let nx = (w.length / dx).round() as usize + 1;
+    p.add_lattice(Vector2::zeros(), [nx, w.particles_over_height], dx, w.material.density, ambient, |_| true);
+    let right = (nx - 1) as f64 * dx;
+    for i in 0..p.len() {
+        if p.x[i].y < 0.5 * dx || p.x[i].x > right - 0.5 * dx {
+            p.flags[i] |= flags::CLAMPED;
+        }
+    }
+    let t = &case.tool;
+    let geometry = ToolGeometry {
+        rake: t.rake_angle_deg.to_radians(),
+        clearance: t.clearance_angle_deg.to_radians(),
+        edge_radius: t.edge_radius,
+        size: t.size,
+        edge: Vector2::new(0.0, w.height - w.uncut_chip_thickness),
+    };
+    // The rake face just clear of the left face, half a spacing away at the edge height.
+    let shift = -0.5 * dx - geometry.rake_tangent().x;
+    let geometry = ToolGeometry { edge: geometry.edge + Vector2::new(shift, 0.0), ..geometry };
+    let velocity = Vector2::new(t.speed, 0.0);
+    let contact = ToolContact {
+        geometry,
+        velocity,
+        kappa: 0.1,
+        friction: case.contact.friction,
+        heat_fraction: case.contact.heat_fraction,
+        force: Vector2::zeros(),
+        max_penetration: 0.0,
+        in_contact: 0,
+    };
+    let tool_x = geometry.sample(dx, Vector2::zeros());
+    let top = tool_x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
+    let back = tool_x.iter().map(|x| x.x).fold(f64::INFINITY, f64::min);
+    let tool = RigidBody {
+        held: tool_x.iter().map(|x| x.y > top - 0.5 * dx || x.x < back + 0.5 * dx).collect(),
+        temp: vec![ambient; tool_x.len()],
+        x0: tool_x,
+        velocity,
+        density: t.density,
+        conductivity: t.conductivity,
+        specific_heat: t.specific_heat,
+    };
+    let mut params = SolidParams::standard(dx);
+    params.speed_ref = t.speed;
+    let margin = 2.0 * w.height;
+    params.domain_min = Vector2::new(-margin - t.size, -margin);
+    params.domain_max = Vector2::new(w.length + margin, w.height + margin + t.size);
+    let model = match case.thermal.model {
+        ModelName::Reference => ThermalModel::Reference,
+        ModelName::Enhanced => ThermalModel::Enhanced,
+    };
+    let mut setup = ThermalSetup::standard(model, ambient);
+    setup.convection = case.thermal.convection;
+    setup.emissivity = case.thermal.emissivity;
+    let solid = Solid::new(p, mat, params).with_thermal_and_tool(setup, Some(tool));
+    (solid, contact)
+}
+
+/// How a run ended badly.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// An output could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The solver stopped.
+    #[error("{0}")]
+    Solver(StepError, Box<Summary>),
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io { path: path.to_path_buf(), source }
+}
+
+/// Writes one ParaView frame of workpiece (body 0) and tool (body 1) particles.
+fn frame(series: &mut VtuSeries, solid: &Solid, contact: &ToolContact) -> std::io::Result<PathBuf> {
+    let p = &solid.p;
+    let th = solid.thermal.as_ref().expect("cutting runs are thermal");
+    let tool = th.tool.as_ref().expect("cutting runs have a tool");
+    let shift = contact.displacement(solid.time);
+    let mut x: Vec<[f64; 2]> = p.x.iter().map(|v| [v.x, v.y]).collect();
+    x.extend(tool.x0.iter().map(|v| [v.x + shift.x, v.y + shift.y]));
+    let nt = tool.x0.len();
+    let mut temp = p.temp.clone();
+    temp.extend_from_slice(&tool.temp);
+    let ext = |v: Vec<f64>| -> Vec<f64> { v.into_iter().chain(std::iter::repeat_n(0.0, nt)).collect() };
+    let eps = ext(p.eps_p.clone());
+    let vm = ext(p.s.iter().map(|s| s.von_mises()).collect());
+    let mut vel: Vec<[f64; 2]> = p.v.iter().map(|v| [v.x, v.y]).collect();
+    vel.extend(std::iter::repeat_n([contact.velocity.x, contact.velocity.y], nt));
+    let mut surface: Vec<i32> = th.surface().iter().map(|&s| s as i32).collect();
+    surface.resize(x.len(), 0);
+    let body: Vec<i32> = (0..x.len()).map(|i| (i >= p.len()) as i32).collect();
+    series.write(
+        solid.time,
+        &x,
+        &[
+            Field::Scalar("temperature", &temp),
+            Field::Scalar("plastic_strain", &eps),
+            Field::Scalar("von_mises", &vm),
+            Field::Vector("velocity", &vel),
+            Field::Int("surface", &surface),
+            Field::Int("body", &body),
+        ],
+    )
+}
+
+/// Runs `case`, writing into `out`; `progress(step, time, cut_length, fraction)` is called
+/// now and then.
+pub fn run(case: &Case, out: &Path, mut progress: impl FnMut(&Solid, f64)) -> Result<Summary, RunError> {
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let case_path = out.join("case.toml");
+    write_atomic(&case_path, case.to_toml().as_bytes()).map_err(io(&case_path))?;
+    let (mut solid, mut contact) = build(case);
+    let dx = case.dx();
+    let vc = case.tool.speed;
+    let t_end = case.cut.distance / vc;
+    let forces_path = out.join("forces.csv");
+    let mut forces = std::fs::File::create(&forces_path).map_err(io(&forces_path))?;
+    writeln!(forces, "time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm").map_err(io(&forces_path))?;
+    let mut series = VtuSeries::new(out, "cut");
+    let frame_dt = t_end / case.output.frames as f64;
+    let sample_dt = t_end / case.output.force_samples as f64;
+    let (mut next_frame, mut next_sample) = (0.0, sample_dt);
+    let steady_from = case.cut.steady_from * t_end;
+    let (mut fc_sum, mut ft_sum, mut n_avg) = (0.0, 0.0, 0usize);
+    let (mut fc_acc, mut ft_acc, mut n_acc) = (0.0, 0.0, 0usize);
+    let mut deepest: f64 = 0.0;
+    let start = std::time::Instant::now();
+    let mut stopped = None;
+    while solid.time < t_end {
+        if solid.time >= next_frame {
+            let path = out.join("cut.pvd");
+            frame(&mut series, &solid, &contact).map_err(io(&path))?;
+            next_frame += frame_dt;
+        }
+        if let Err(e) = solid.step_with(&mut contact) {
+            stopped = Some(e);
+            break;
+        }
+        let (fc, ft) = (-contact.force.x * 1e-3, contact.force.y * 1e-3);
+        deepest = deepest.max(contact.max_penetration);
+        fc_acc += fc;
+        ft_acc += ft;
+        n_acc += 1;
+        if solid.time >= steady_from {
+            fc_sum += fc;
+            ft_sum += ft;
+            n_avg += 1;
+        }
+        if solid.time >= next_sample {
+            // The mean over the steps since the last sample: the raw penalty force is noisy.
+            let (f1, f2) = (fc_acc / n_acc as f64, ft_acc / n_acc as f64);
+            writeln!(forces, "{:.6e},{:.6e},{:.6e},{:.6e}", solid.time, solid.time * vc * 1e3, f1, f2)
+                .and_then(|()| forces.flush())
+                .map_err(io(&forces_path))?;
+            (fc_acc, ft_acc, n_acc) = (0.0, 0.0, 0);
+            next_sample += sample_dt;
+            progress(&solid, solid.time / t_end);
+        }
+    }
+    let _ = frame(&mut series, &solid, &contact);
+    let wall = start.elapsed().as_secs_f64();
+    let th = solid.thermal.as_ref().expect("thermal");
+    let a = th.audit;
+    let summary = Summary {
+        fc_mean_n_per_mm: fc_sum / n_avg.max(1) as f64,
+        ft_mean_n_per_mm: ft_sum / n_avg.max(1) as f64,
+        steady_window_mm: [steady_from * vc * 1e3, solid.time * vc * 1e3],
+        max_temperature_k: solid.p.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        max_plastic_strain: solid.p.eps_p.iter().cloned().fold(0.0, f64::max),
+        energy_imbalance_rel: a.imbalance_rel(),
+        max_tool_penetration_over_dx: deepest / dx,
+        particles: solid.p.len(),
+        steps: solid.step,
+        wall_seconds: wall,
+        particle_steps_per_second: solid.step as f64 * solid.p.len() as f64 / wall,
+        threads: rayon::current_num_threads(),
+        thermal_model: match case.thermal.model {
+            ModelName::Reference => "reference".into(),
+            ModelName::Enhanced => "enhanced".into(),
+        },
+        friction: case.contact.friction,
+        heat_j_per_m: [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed],
+        stopped: stopped.as_ref().map(|e| e.to_string()),
+    };
+    let path = out.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
+    match stopped {
+        Some(e) => Err(RunError::Solver(e, Box::new(summary))),
+        None => Ok(summary),
+    }
+}
