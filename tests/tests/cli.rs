@@ -1,0 +1,83 @@
+//! End to end: the `swarf` binary on a tiny case, and the shipped case files.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use swarf::case::Case;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ lives in the workspace").to_path_buf()
+}
+
+/// Builds the binary in this profile and returns its path.
+fn swarf_binary() -> PathBuf {
+    let status = Command::new(env!("CARGO"))
+        .current_dir(root())
+        .args(["build", "--quiet", "-p", "swarf", "--bin", "swarf"])
+        .status()
+        .expect("cargo runs");
+    assert!(status.success(), "cargo build of the swarf binary failed");
+    let exe = std::env::current_exe().expect("test executable path");
+    let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>/deps/test");
+    profile_dir.join(format!("swarf{}", std::env::consts::EXE_SUFFIX))
+}
+
+#[test]
+fn shipped_cases_parse() {
+    for name in ["ti6al4v-318", "ti6al4v-20", "ti6al4v-241"] {
+        let path = root().join("cases").join(format!("{name}.toml"));
+        let case = Case::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        assert!(case.workpiece.particles_over_height >= 21);
+    }
+}
+
+#[test]
+fn a_tiny_cut_through_the_binary_writes_every_output() {
+    let out = std::env::temp_dir().join(format!("swarf-e2e-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let output = Command::new(swarf_binary())
+        .args(["run", "--out"])
+        .arg(&out)
+        .args([
+            "--set",
+            "workpiece.particles_over_height=6",
+            "--set",
+            "workpiece.length=0.6e-3",
+            "--set",
+            "cut.distance=0.06e-3",
+            "--set",
+            "output.frames=3",
+            "--threads",
+            "2",
+        ])
+        .output()
+        .expect("the binary runs");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    for f in ["case.toml", "forces.csv", "summary.json", "cut.pvd", "cut_000000.vtu"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let fc = summary["fc_mean_n_per_mm"].as_f64().unwrap();
+    let ft = summary["ft_mean_n_per_mm"].as_f64().unwrap();
+    assert!(fc.is_finite() && fc > 0.0 && ft.is_finite() && ft > 0.0, "Fc {fc}, Ft {ft}");
+    let csv = std::fs::read_to_string(out.join("forces.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert!(rows.len() > 10 && rows.iter().all(|r| r.len() == 4 && r.iter().all(|v| v.is_finite())));
+    let back = Case::load(&out.join("case.toml"), &[]).unwrap();
+    assert_eq!(back.workpiece.particles_over_height, 6);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_key() {
+    let output = Command::new(swarf_binary())
+        .args(["run", "--out", "/nonexistent/never", "--set", "contact.friction=-0.2"])
+        .output()
+        .expect("the binary runs");
+    assert_eq!(output.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert!(err.contains("contact.friction"), "{err}");
+}
