@@ -25,6 +25,14 @@ pub struct Summary {
     pub ft_mean_n_per_mm: f64,
     /// The steady window [mm of cut].
     pub steady_window_mm: [f64; 2],
+    /// Mean temperature of the workpiece particles in the rake-face probe (along the rake
+    /// face from the edge over t_u, up to 2 Δx from the face) at the end [K].
+    pub rake_face_temperature_chip_k: f64,
+    /// The same for the tool particles on the other side of the face [K].
+    pub rake_face_temperature_tool_k: f64,
+    /// Chip thickness at the end: the largest distance from the rake face of a chip particle
+    /// between t_u and 3 t_u up the face, plus Δx/2 [mm].
+    pub chip_thickness_mm: f64,
     /// Largest temperature [K].
     pub max_temperature_k: f64,
     /// Largest plastic strain [–].
@@ -195,6 +203,39 @@ fn frame(series: &mut VtuSeries, solid: &Solid, contact: &ToolContact) -> std::i
     )
 }
 
+/// The rake-face probe of `cases.md` and the chip thickness, at the solver's current time:
+/// (chip-side mean T, tool-side mean T, chip thickness [m]).
+pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> (f64, f64, f64) {
+    let dx = case.dx();
+    let tu = case.workpiece.uncut_chip_thickness;
+    let g = &contact.geometry;
+    let origin = g.rake_tangent() + contact.displacement(solid.time);
+    let (d_r, n_r) = (g.rake_direction(), g.rake_normal());
+    let coords = |p: Vector2<f64>| ((p - origin).dot(&d_r), (p - origin).dot(&n_r));
+    let mean = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
+    let mut chip = Vec::new();
+    let mut thickness: f64 = 0.0;
+    for i in 0..solid.p.len() {
+        let (s, d) = coords(solid.p.x[i]);
+        if (0.0..=tu).contains(&s) && d > 0.0 && d <= 2.0 * dx {
+            chip.push(solid.p.temp[i]);
+        }
+        if (tu..=3.0 * tu).contains(&s) && d > 0.0 && solid.p.x[i].y > case.workpiece.height + 0.5 * dx {
+            thickness = thickness.max(d + 0.5 * dx);
+        }
+    }
+    let mut tool = Vec::new();
+    if let Some(t) = solid.thermal.as_ref().and_then(|th| th.tool.as_ref()) {
+        for k in 0..t.x0.len() {
+            let (s, d) = coords(t.position(k, solid.time));
+            if (0.0..=tu).contains(&s) && d < 0.0 && d >= -2.0 * dx {
+                tool.push(t.temp[k]);
+            }
+        }
+    }
+    (mean(&chip), mean(&tool), thickness)
+}
+
 /// Runs `case`, writing into `out`; `progress(step, time, cut_length, fraction)` is called
 /// now and then.
 pub fn run(case: &Case, out: &Path, mut progress: impl FnMut(&Solid, f64)) -> Result<Summary, RunError> {
@@ -251,12 +292,16 @@ pub fn run(case: &Case, out: &Path, mut progress: impl FnMut(&Solid, f64)) -> Re
     }
     let _ = frame(&mut series, &solid, &contact);
     let wall = start.elapsed().as_secs_f64();
+    let (t_chip, t_tool, chip) = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
     let a = th.audit;
     let summary = Summary {
         fc_mean_n_per_mm: fc_sum / n_avg.max(1) as f64,
         ft_mean_n_per_mm: ft_sum / n_avg.max(1) as f64,
         steady_window_mm: [steady_from * vc * 1e3, solid.time * vc * 1e3],
+        rake_face_temperature_chip_k: t_chip,
+        rake_face_temperature_tool_k: t_tool,
+        chip_thickness_mm: chip * 1e3,
         max_temperature_k: solid.p.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         max_plastic_strain: solid.p.eps_p.iter().cloned().fold(0.0, f64::max),
         energy_imbalance_rel: a.imbalance_rel(),

@@ -94,6 +94,13 @@ fn main() -> ExitCode {
                         s.steps,
                         s.wall_seconds
                     );
+                    println!(
+                        "rake face: chip {:.0} K, tool {:.0} K; chip thickness {:.3} mm; deepest penetration {:.3} Δx",
+                        s.rake_face_temperature_chip_k,
+                        s.rake_face_temperature_tool_k,
+                        s.chip_thickness_mm,
+                        s.max_tool_penetration_over_dx
+                    );
                     println!("outputs in {}", out.display());
                     ExitCode::SUCCESS
                 }
