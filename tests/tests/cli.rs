@@ -58,6 +58,28 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "fc_mean_n_per_mm",
+        "ft_mean_n_per_mm",
+        "steady_window_mm",
+        "rake_face_temperature_chip_k",
+        "rake_face_temperature_tool_k",
+        "max_temperature_k",
+        "max_plastic_strain",
+        "chip_thickness_mm",
+        "energy_imbalance_rel",
+        "max_tool_penetration_over_dx",
+        "particles",
+        "steps",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "threads",
+        "thermal_model",
+        "friction",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert!(summary["energy_imbalance_rel"].as_f64().unwrap().abs() < 0.02);
     let fc = summary["fc_mean_n_per_mm"].as_f64().unwrap();
     let ft = summary["ft_mean_n_per_mm"].as_f64().unwrap();
     assert!(fc.is_finite() && fc > 0.0 && ft.is_finite() && ft > 0.0, "Fc {fc}, Ft {ft}");

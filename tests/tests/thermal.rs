@@ -25,6 +25,17 @@ fn conduction_with(x: &[V2], dx: f64, refined: bool) -> (NeighbourList<2>, Vec<f
     (nl, vol, c)
 }
 
+/// An n × n square lattice on [0, 1]², each point moved by up to ±`jitter` Δx per axis.
+fn perturbed_square(n: usize, jitter: f64, seed: u64) -> (Vec<V2>, f64) {
+    let dx = 1.0 / (n - 1) as f64;
+    let mut x = lattice([n, n], dx, V2::zeros());
+    let mut rng = SplitMix64::new(seed);
+    for p in x.iter_mut() {
+        *p += V2::new(rng.symmetric(), rng.symmetric()) * (jitter * dx);
+    }
+    (x, dx)
+}
+
 #[test]
 fn surface_detection_finds_exactly_the_outer_layer_of_a_square() {
     // Uniform only: on a perturbed square the λ test alone flags some second-layer
@@ -32,12 +43,7 @@ fn surface_detection_finds_exactly_the_outer_layer_of_a_square() {
     // which is not built yet. The perturbed case is checked below for no misses.
     for jitter in [0.0] {
         let n = 25;
-        let dx = 1.0 / (n - 1) as f64;
-        let mut x = lattice([n, n], dx, V2::zeros());
-        let mut rng = SplitMix64::new(3);
-        for p in x.iter_mut() {
-            *p += V2::new(rng.symmetric(), rng.symmetric()) * (jitter * dx);
-        }
+        let (x, dx) = perturbed_square(n, jitter, 3);
         let (_, _, c) = conduction(&x, dx);
         for k in 0..n * n {
             let (ix, iy) = (k % n, k / n);
@@ -51,12 +57,7 @@ fn surface_detection_finds_exactly_the_outer_layer_of_a_square() {
 fn refined_surface_detection_finds_exactly_the_outer_layer_of_a_perturbed_square() {
     for (jitter, seed) in [(0.0, 1), (0.1, 3), (0.2, 4), (0.25, 5)] {
         let n = 25;
-        let dx = 1.0 / (n - 1) as f64;
-        let mut x = lattice([n, n], dx, V2::zeros());
-        let mut rng = SplitMix64::new(seed);
-        for p in x.iter_mut() {
-            *p += V2::new(rng.symmetric(), rng.symmetric()) * (jitter * dx);
-        }
+        let (x, dx) = perturbed_square(n, jitter, seed);
         let (_, _, c) = conduction_with(&x, dx, true);
         for k in 0..n * n {
             let (ix, iy) = (k % n, k / n);
@@ -69,12 +70,7 @@ fn refined_surface_detection_finds_exactly_the_outer_layer_of_a_perturbed_square
 #[test]
 fn surface_detection_misses_no_outer_particle_of_a_perturbed_square() {
     let n = 25;
-    let dx = 1.0 / (n - 1) as f64;
-    let mut x = lattice([n, n], dx, V2::zeros());
-    let mut rng = SplitMix64::new(3);
-    for p in x.iter_mut() {
-        *p += V2::new(rng.symmetric(), rng.symmetric()) * (0.1 * dx);
-    }
+    let (x, dx) = perturbed_square(n, 0.1, 3);
     let (_, _, c) = conduction(&x, dx);
     for k in 0..n * n {
         let (ix, iy) = (k % n, k / n);
