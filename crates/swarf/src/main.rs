@@ -31,6 +31,23 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Run the variants of a case: one run per value of KEY, and a comparison table.
+    Sweep {
+        /// A case file (TOML); "default" for the built-in default.
+        case: String,
+        /// KEY=V1,V2,... e.g. contact.friction=0.35,0.5,0.65 or thermal.model=reference,enhanced.
+        #[arg(long)]
+        vary: String,
+        /// Change a field in every variant (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Output directory; each variant in a subdirectory KEY=VALUE.
+        #[arg(long, default_value = "sweep")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// List the shipped cases, or print one to start from.
     Cases {
         /// "default" or a shipped case name.
@@ -38,27 +55,100 @@ enum Command {
     },
 }
 
+fn threads(n: Option<usize>) -> Result<(), ExitCode> {
+    if let Some(n) = n {
+        if n == 0 || rayon::ThreadPoolBuilder::new().num_threads(n).build_global().is_err() {
+            eprintln!("error: --threads {n}: must be a whole number ≥ 1");
+            return Err(ExitCode::from(2));
+        }
+    }
+    Ok(())
+}
+
+fn load(case: Option<&std::path::Path>, sets: &[String]) -> Result<Case, ExitCode> {
+    let loaded = match case {
+        Some(path) => Case::load(path, sets),
+        None => Case::parse("<built-in default>", &Case::builtin_default().to_toml(), sets),
+    };
+    loaded.map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })
+}
+
+fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> ExitCode {
+    let Some((key, values)) = vary.split_once('=') else {
+        eprintln!("error: --vary '{vary}': expected KEY=V1,V2,...");
+        return ExitCode::from(2);
+    };
+    let values: Vec<&str> = values.split(',').map(str::trim).filter(|v| !v.is_empty()).collect();
+    if values.is_empty() {
+        eprintln!("error: --vary '{vary}': no values given");
+        return ExitCode::from(2);
+    }
+    let path = (case != "default").then(|| PathBuf::from(case));
+    // Check every variant before running any.
+    let mut variants = Vec::new();
+    for v in &values {
+        let mut all = sets.to_vec();
+        all.push(format!("{key}={v}"));
+        match load(path.as_deref(), &all) {
+            Ok(c) => variants.push((v.to_string(), c)),
+            Err(code) => return code,
+        }
+    }
+    let mut rows = vec![format!(
+        "{key},fc_mean_n_per_mm,ft_mean_n_per_mm,rake_face_temperature_chip_k,rake_face_temperature_tool_k,max_temperature_k,chip_thickness_mm,energy_imbalance_rel,wall_seconds"
+    )];
+    for (v, c) in &variants {
+        let dir = out.join(format!("{key}={v}"));
+        println!("== {key} = {v} → {}", dir.display());
+        match run(c, &dir, |_, _| {}) {
+            Ok(s) => rows.push(format!(
+                "{v},{:.3},{:.3},{:.1},{:.1},{:.1},{:.4},{:.3e},{:.1}",
+                s.fc_mean_n_per_mm,
+                s.ft_mean_n_per_mm,
+                s.rake_face_temperature_chip_k,
+                s.rake_face_temperature_tool_k,
+                s.max_temperature_k,
+                s.chip_thickness_mm,
+                s.energy_imbalance_rel,
+                s.wall_seconds
+            )),
+            Err(e) => {
+                eprintln!("error: {key} = {v}: {e}");
+                rows.push(format!("{v},failed,,,,,,,"));
+            }
+        }
+    }
+    let table = rows.join("\n") + "\n";
+    let path = out.join("comparison.csv");
+    if let Err(e) = std::fs::create_dir_all(out).and_then(|()| swarf::vtk::write_atomic(&path, table.as_bytes())) {
+        eprintln!("error: cannot write {}: {e}", path.display());
+        return ExitCode::from(1);
+    }
+    print!("{table}");
+    println!("comparison: {}", path.display());
+    ExitCode::SUCCESS
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Cases { name } => cases(name.as_deref()),
-        Command::Run { case, out, sets, threads } => {
-            if let Some(n) = threads {
-                if n == 0 || rayon::ThreadPoolBuilder::new().num_threads(n).build_global().is_err() {
-                    eprintln!("error: --threads {n}: must be a whole number ≥ 1");
-                    return ExitCode::from(2);
-                }
+        Command::Sweep { case, vary, sets, out, threads: n } => {
+            if let Err(code) = threads(n) {
+                return code;
             }
-            let loaded = match &case {
-                Some(path) => Case::load(path, &sets),
-                None => Case::parse("<built-in default>", &Case::builtin_default().to_toml(), &sets),
-            };
-            let case = match loaded {
+            sweep(&case, &vary, &sets, &out)
+        }
+        Command::Run { case, out, sets, threads: n } => {
+            if let Err(code) = threads(n) {
+                return code;
+            }
+            let case = match load(case.as_deref(), &sets) {
                 Ok(c) => c,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+                Err(code) => return code,
             };
             let bar = ProgressBar::new(1000);
             bar.set_style(
