@@ -103,3 +103,16 @@ fn bad_input_exits_2_naming_the_key() {
     let err = String::from_utf8_lossy(&output.stderr);
     assert!(err.contains("contact.friction"), "{err}");
 }
+
+#[test]
+fn a_sweep_with_a_bad_value_exits_2_before_running_anything() {
+    let out = std::env::temp_dir().join(format!("swarf-sweep-{}", std::process::id()));
+    let output = Command::new(swarf_binary())
+        .args(["sweep", "default", "--vary", "contact.friction=0.35,-1", "--out"])
+        .arg(&out)
+        .output()
+        .expect("the binary runs");
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("contact.friction = -1"));
+    assert!(!out.join("comparison.csv").exists());
+}
