@@ -92,8 +92,8 @@ pub struct Dirichlet {
 }
 
 impl Dirichlet {
-    /// Sets `rate[i]` = 0 for the flagged particles.
-    pub fn hold_rate(&self, fixed: &[bool], rate: &mut [f64]) {
+    /// Sets `rate[i]` = 0 for the flagged particles (whatever the held value).
+    pub fn hold_rate(fixed: &[bool], rate: &mut [f64]) {
         for (r, &f) in rate.iter_mut().zip(fixed) {
             if f {
                 *r = 0.0;

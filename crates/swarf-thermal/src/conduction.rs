@@ -37,6 +37,8 @@ pub struct Conduction<const D: usize> {
     /// Surface particles whose temperature is held (Dirichlet): they are no seam.
     held: Vec<bool>,
     fmfs_used: Vec<bool>,
+    /// The inner seam: FMFS particles beside a Brookshaw one, away from held particles.
+    seam: Vec<bool>,
     grad: Vec<Vector<D>>,
     lap: Vec<f64>,
 }
@@ -53,6 +55,7 @@ impl<const D: usize> Conduction<D> {
             surface: Vec::new(),
             held: Vec::new(),
             fmfs_used: Vec::new(),
+            seam: Vec::new(),
             grad: Vec::new(),
             lap: Vec::new(),
         }
@@ -156,7 +159,8 @@ impl<const D: usize> Conduction<D> {
             // reset, and Brookshaw's value there is the inaccurate one.
             let used = &self.fmfs_used;
             let near_held = |i: usize| nl.neighbours(i).iter().any(|p| held.get(p.j()).copied().unwrap_or(false));
-            let in_seam = |i: usize| used[i] && !near_held(i) && nl.neighbours(i).iter().any(|p| !used[p.j()]);
+            self.seam.clear();
+            self.seam.resize(out.len(), false);
             let mut imbalance = 0.0;
             let mut seam_vol = 0.0;
             for i in 0..out.len() {
@@ -164,17 +168,18 @@ impl<const D: usize> Conduction<D> {
                     let f = k[i] * self.lap[i];
                     if !near_held(i) {
                         imbalance += vol[i] * (f - out[i]);
+                        if nl.neighbours(i).iter().any(|p| !used[p.j()]) {
+                            self.seam[i] = true;
+                            seam_vol += vol[i];
+                        }
                     }
                     out[i] = f;
-                    if in_seam(i) {
-                        seam_vol += vol[i];
-                    }
                 }
             }
             if seam_vol > 0.0 {
                 let c = imbalance / seam_vol;
                 for i in 0..out.len() {
-                    if in_seam(i) {
+                    if self.seam[i] {
                         out[i] -= c;
                     }
                 }

@@ -57,9 +57,8 @@ pub struct HeatSolver<const D: usize> {
     heat_capacity: Vec<f64>,
     area: Vec<f64>,
     open: Vec<bool>,
-    dirichlet: Option<Dirichlet>,
-    /// The held temperature of each Dirichlet particle [K].
-    held_value: Vec<f64>,
+    /// True once some particle is held (Dirichlet).
+    has_dirichlet: bool,
     flux: Option<Box<dyn SurfaceFlux>>,
     nl: NeighbourList<D>,
     cond: Conduction<D>,
@@ -99,8 +98,7 @@ impl<const D: usize> HeatSolver<D> {
             k: kv,
             rho_cp: rc,
             heat_capacity,
-            dirichlet: None,
-            held_value: vec![0.0; n],
+            has_dirichlet: false,
             flux: None,
             nl,
             cond,
@@ -129,9 +127,8 @@ impl<const D: usize> HeatSolver<D> {
             }
         }
         self.cond.set_held(&fixed);
+        self.has_dirichlet = fixed.iter().any(|&f| f);
         self.fixed = fixed;
-        self.held_value = values;
-        self.dirichlet = Some(Dirichlet { value: f64::NAN });
         self.audit.initial_thermal = self.thermal_energy();
         self.audit.thermal = self.audit.initial_thermal;
         self
@@ -191,7 +188,7 @@ impl<const D: usize> HeatSolver<D> {
         // The heat a Dirichlet layer takes is what conduction carries out of the free
         // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
         let mut held = 0.0;
-        if self.dirichlet.is_some() {
+        if self.has_dirichlet {
             for i in 0..self.work.len() {
                 if !self.fixed[i] {
                     held -= self.vol[i] * self.work[i];
@@ -203,7 +200,7 @@ impl<const D: usize> HeatSolver<D> {
             self.work[i] = (self.work[i] + self.source[i]) / self.rho_cp[i];
             source += self.source[i] * self.vol[i];
             // Heat generated inside a held particle leaves through the Dirichlet layer.
-            if self.dirichlet.is_some() && self.fixed[i] {
+            if self.fixed[i] {
                 held += self.source[i] * self.vol[i];
             }
         }
@@ -211,9 +208,8 @@ impl<const D: usize> HeatSolver<D> {
         if let Some(f) = &self.flux {
             loss = add_surface_loss(f.as_ref(), &self.open, &self.area, &self.vol, &self.rho_cp, t, &mut self.work);
         }
-        if let Some(d) = &self.dirichlet {
-            d.hold_rate(&self.fixed, &mut self.work);
-        }
+        // The held particles keep their temperature: their rate is zero.
+        Dirichlet::hold_rate(&self.fixed, &mut self.work);
         (loss, source, held)
     }
 
@@ -232,15 +228,6 @@ impl<const D: usize> HeatSolver<D> {
         self.rate.copy_from_slice(&self.work);
         for i in 0..self.t.len() {
             self.t[i] += dt * self.rate[i];
-        }
-        if self.dirichlet.is_some() {
-            for i in 0..self.t.len() {
-                if self.fixed[i] {
-                    let d = Dirichlet { value: self.held_value[i] };
-                    self.audit.dirichlet_removed +=
-                        d.reset(&self.fixed[i..=i], &self.heat_capacity[i..=i], &mut self.t[i..=i]);
-                }
-            }
         }
         self.audit.surface_loss += loss * dt;
         self.audit.dirichlet_removed += held * dt;

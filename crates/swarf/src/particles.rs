@@ -40,6 +40,11 @@ macro_rules! particle_fields {
                 $( self.$name = perm.iter().map(|&i| self.$name[i].clone()).collect(); )*
             }
 
+            /// Heap bytes held by the particle arrays.
+            pub fn heap_bytes(&self) -> usize {
+                0 $( + self.$name.capacity() * std::mem::size_of::<$ty>() )*
+            }
+
             /// Names of every field, in declaration order.
             pub const FIELDS: &'static [&'static str] = &[$( stringify!($name) ),*];
         }
@@ -131,13 +136,6 @@ impl Particles {
     #[inline]
     pub fn is_clamped(&self, i: usize) -> bool {
         self.flags[i] & flags::CLAMPED != 0
-    }
-
-    /// Heap bytes held by the particle arrays.
-    pub fn heap_bytes(&self) -> usize {
-        use std::mem::size_of;
-        let n = self.len();
-        n * (4 * size_of::<Vector2<f64>>() + size_of::<Deviator>() + 8 * size_of::<f64>() + 1 + 4)
     }
 }
 

@@ -322,7 +322,7 @@ impl Thermal {
             loss =
                 add_surface_loss(&flux, &self.open, &self.area, &self.vol, &self.rho_cp, &self.t_half, &mut self.rate);
         }
-        Dirichlet { value: self.setup.ambient }.hold_rate(&self.held, &mut self.rate);
+        Dirichlet::hold_rate(&self.held, &mut self.rate);
         (loss, held)
     }
 

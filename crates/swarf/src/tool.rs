@@ -169,15 +169,18 @@ impl ExternalForces for ToolContact {
         let (geo, vt, kappa, mu, eta) = (self.geometry, self.velocity, self.kappa, self.friction, self.heat_fraction);
         let mass = &state.mass;
         let rho = &state.rho;
-        (&mut state.f_ext[..], &mut state.f_fric[..], &mut state.q_fric[..])
+        // Each particle writes its own entries and returns its penetration depth; the max
+        // is the same whatever the split.
+        let deepest = (&mut state.f_ext[..], &mut state.f_fric[..], &mut state.q_fric[..])
             .into_par_iter()
             .enumerate()
             .with_min_len(512)
-            .for_each(|(i, (f_ext, f_fric, q_fric))| match geo.penetration(x[i] - shift) {
+            .map(|(i, (f_ext, f_fric, q_fric))| match geo.penetration(x[i] - shift) {
                 None => {
                     *f_ext = Vector2::zeros();
                     *f_fric = Vector2::zeros();
                     *q_fric = 0.0;
+                    0.0
                 }
                 Some(pen) => {
                     let m = mass[i];
@@ -193,19 +196,17 @@ impl ExternalForces for ToolContact {
                     *f_ext = f_n + f_t;
                     *f_fric = f_t;
                     *q_fric = if s.slipping { eta * rho[i] * f_t.norm() * v_slip.norm() / m } else { 0.0 };
+                    -pen.gap
                 }
-            });
+            })
+            .reduce(|| 0.0, f64::max);
         // Sums in index order: the same bits on any number of threads.
         let mut force = Vector2::zeros();
-        let mut deepest: f64 = 0.0;
         let mut count = 0;
-        for i in 0..x.len() {
-            if state.f_ext[i] != Vector2::zeros() {
-                force -= state.f_ext[i];
+        for f in &state.f_ext {
+            if *f != Vector2::zeros() {
+                force -= f;
                 count += 1;
-                if let Some(p) = geo.penetration(x[i] - shift) {
-                    deepest = deepest.max(-p.gap);
-                }
             }
         }
         self.force = force;
