@@ -7,6 +7,7 @@
 //! `cargo test`.
 
 pub mod cloud;
+pub mod cutting;
 pub mod operators;
 pub mod plot;
 pub mod report;
@@ -44,6 +45,7 @@ pub const SUITES: &[Suite] = &[
     ("radiation_lumped", thermal::radiation_lumped),
     ("bimaterial_steady", thermal::bimaterial_steady),
     ("energy_audit_block", thermal::energy_audit_block),
+    ("thermal_subcycling", cutting::thermal_subcycling),
 ];
 
 /// Runs the suites whose names contain `filter` (all with `None`).

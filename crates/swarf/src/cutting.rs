@@ -86,6 +86,12 @@ pub fn material(case: &Case) -> Material {
 /// The solver, the tool contact, and the tool's particles for `case`. The tool moves in +x
 /// at the cutting speed; the workpiece stays; its bottom row and right column are clamped.
 pub fn build(case: &Case) -> (Solid, ToolContact) {
+    build_with(case, crate::thermal::CONDUCTION_EVERY)
+}
+
+/// As [`build`], with conduction evaluated every `conduction_every` steps (the
+/// verification of the conduction interval compares against 1).
+pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
     let w = &case.workpiece;
     let dx = case.dx();
     let ambient = case.thermal.ambient;
@@ -145,6 +151,7 @@ pub fn build(case: &Case) -> (Solid, ToolContact) {
     let mut setup = ThermalSetup::standard(model, ambient);
     setup.convection = case.thermal.convection;
     setup.emissivity = case.thermal.emissivity;
+    setup.conduction_every = conduction_every;
     let solid = Solid::new(p, mat, params).with_thermal_and_tool(setup, Some(tool));
     (solid, contact)
 }

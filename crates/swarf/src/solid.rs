@@ -236,6 +236,7 @@ pub struct Solid {
     /// The coupled heat equation, if any (see [`Solid::with_thermal`]).
     pub thermal: Option<crate::thermal::Thermal>,
     thermal_flows: (f64, f64),
+    conduction_every: u64,
     kernel: CubicSpline<2>,
     search: NeighbourSearch<2>,
     nl: NeighbourList<2>,
@@ -288,6 +289,7 @@ impl Solid {
             adiabatic: true,
             thermal: None,
             thermal_flows: (0.0, 0.0),
+            conduction_every: 1,
         };
         s.rates(&mut NoForces, 0.0);
         s.measure_energies();
@@ -316,11 +318,17 @@ impl Solid {
             th = th.with_tool(&self.p, tool, prm.skin_over_dx * prm.dx);
         }
         self.dt = self.dt.min(th.step_limit(m.elastic.density));
+        self.conduction_every = th.conduction_interval(m.elastic.density, self.dt);
         // Rates at t = 0 for the first predictor, from the neighbours of `new`.
-        self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, 0.0);
+        self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, 0.0, true);
         self.thermal = Some(th);
         self.adiabatic = false;
         self
+    }
+
+    /// The conduction interval in steps (1 without a thermal model).
+    pub fn conduction_every(&self) -> u64 {
+        self.conduction_every
     }
 
     /// The kernel in use.
@@ -410,7 +418,8 @@ impl Solid {
         self.kinematics_pass();
         self.momentum_pass();
         if let Some(th) = self.thermal.as_mut() {
-            self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, t);
+            let refresh = self.step % self.conduction_every == 0;
+            self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, t, refresh);
         }
         rebuilt
     }
@@ -455,6 +464,8 @@ impl Solid {
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
+        let as_exponent = prm.artificial_stress_exponent.unsigned_abs();
+        let as_inverse = prm.artificial_stress_exponent < 0;
         self.mom.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
             let ki = &kin[i];
             let (vi, rho_i) = (vh[i], rhoh[i]);
@@ -468,7 +479,10 @@ impl Solid {
                 let vij = vi - vh[j];
                 let gw = pr.rji * pr.f;
                 if use_as {
-                    let fn_ = (pr.w * inv_wdx).powi(prm.artificial_stress_exponent);
+                    let mut fn_ = powi(pr.w * inv_wdx, as_exponent);
+                    if as_inverse {
+                        fn_ = 1.0 / fn_;
+                    }
                     let r = [fn_ * (ki.r[0] + kj.r[0]), fn_ * (ki.r[1] + kj.r[1]), fn_ * (ki.r[2] + kj.r[2])];
                     for c in 0..3 {
                         t[c] += r[c];
@@ -662,6 +676,23 @@ impl Solid {
     }
 }
 
+/// x to the power n by binary powering: the products of the library's f64::powi in the
+/// same order (so the same bits), inlined where powi is a call.
+#[inline(always)]
+fn powi(mut x: f64, mut n: u32) -> f64 {
+    let mut r = 1.0;
+    loop {
+        if n & 1 == 1 {
+            r *= x;
+        }
+        n >>= 1;
+        if n == 0 {
+            return r;
+        }
+        x *= x;
+    }
+}
+
 /// Gray, Monaghan & Swift (2001): for each positive principal stress σ' of the in-plane
 /// stress `sig` = (xx, yy, xy), R' = −k σ' with k = ε_A / ρ², rotated back to x, y.
 #[inline]
@@ -675,16 +706,27 @@ fn artificial_stress(sig: [f64; 3], k: f64) -> [f64; 3] {
     let (s1, s2) = (mean + rad, mean - rad);
     let r1 = if s1 > 0.0 { -k * s1 } else { 0.0 };
     let r2 = if s2 > 0.0 { -k * s2 } else { 0.0 };
-    // Principal direction of s1 at angle φ, tan 2φ = 2σ_xy / (σ_xx − σ_yy); any angle
-    // when the stress is isotropic (then r1 = r2).
-    let phi = 0.5 * (2.0 * sig[2]).atan2(sig[0] - sig[1]);
-    let (s, c) = phi.sin_cos();
-    [r1 * c * c + r2 * s * s, r1 * s * s + r2 * c * c, (r1 - r2) * c * s]
+    // Principal direction of s1 at angle φ with cos 2φ = (σ_xx − σ_yy)/2 / rad and
+    // sin 2φ = σ_xy / rad; R = r1 e1⊗e1 + r2 e2⊗e2 in terms of 2φ. Isotropic stress:
+    // r1 = r2 and R = r1 I.
+    let (cos2, sin2) = if rad > 0.0 { (half_diff / rad, sig[2] / rad) } else { (1.0, 0.0) };
+    let (mean_r, half_r) = (0.5 * (r1 + r2), 0.5 * (r1 - r2));
+    [mean_r + half_r * cos2, mean_r - half_r * cos2, half_r * sin2]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn powi_matches_the_library() {
+        for x in [0.0, 0.37, 1.0, 1.9, 1e-3, 123.4] {
+            for n in 0..9 {
+                let (xb, nb) = (std::hint::black_box(x), std::hint::black_box(n as i32));
+                assert_eq!(powi(x, n).to_bits(), xb.powi(nb).to_bits(), "{x}^{n}");
+            }
+        }
+    }
 
     #[test]
     fn artificial_stress_in_principal_axes() {

@@ -28,6 +28,10 @@ pub struct ThermalSetup {
     pub emissivity: f64,
     /// Surface threshold λ_s [–].
     pub lambda_s: f64,
+    /// Conduction, surface detection and boundary fluxes are evaluated every this many
+    /// mechanical steps and held in between; the heat sources enter every step. Capped
+    /// so that the conduction interval stays below the thermal step limit.
+    pub conduction_every: u32,
 }
 
 impl ThermalSetup {
@@ -44,9 +48,15 @@ impl ThermalSetup {
             convection: 50.0,
             emissivity: 0.3,
             lambda_s: 0.75,
+            conduction_every: CONDUCTION_EVERY,
         }
     }
 }
+
+/// The conduction interval k of [`ThermalSetup::standard`], in mechanical steps. The
+/// thermal step limit is about 10³ mechanical steps in the cases of `cases.md`; the
+/// verification suite (`thermal_subcycling`) measures what k changes in a short cut.
+pub const CONDUCTION_EVERY: u32 = 10;
 
 /// A rigid, heat-conducting body moving at constant velocity (the tool): particles that
 /// carry temperature only.
@@ -131,6 +141,12 @@ pub struct Thermal {
     x: Vec<Vector2<f64>>,
     /// dT/dt of the last step [K s⁻¹].
     pub(crate) rate: Vec<f64>,
+    /// ∇·(k∇T) of the last conduction evaluation [W m⁻³].
+    cond_rate: Vec<f64>,
+    /// Surface-loss part of dT/dt of the last conduction evaluation [K s⁻¹].
+    loss_rate: Vec<f64>,
+    /// Surface-loss power of the last conduction evaluation [W m⁻¹].
+    loss_power: f64,
     /// Temperatures at the half step [K].
     pub(crate) t_half: Vec<f64>,
     search: Option<NeighbourSearch<2>>,
@@ -170,6 +186,9 @@ impl Thermal {
             vol: vec![0.0; n],
             x: p.x.clone(),
             rate: vec![0.0; n],
+            cond_rate: vec![0.0; n],
+            loss_rate: vec![0.0; n],
+            loss_power: 0.0,
             t_half: p.temp.clone(),
             search: None,
             kernel: CubicSpline::new(h),
@@ -201,6 +220,8 @@ impl Thermal {
         self.vol.extend(std::iter::repeat_n(self.dx * self.dx, nt));
         self.x.extend_from_slice(&tool.x0);
         self.rate.extend(std::iter::repeat_n(0.0, nt));
+        self.cond_rate.extend(std::iter::repeat_n(0.0, nt));
+        self.loss_rate.extend(std::iter::repeat_n(0.0, nt));
         self.t_half.extend_from_slice(&tool.temp);
         self.search = Some(NeighbourSearch::new(self.kernel.support_radius(), skin));
         self.tool = Some(tool);
@@ -254,7 +275,10 @@ impl Thermal {
 
     /// dT/dt at the half step (time `t`) from the half-step positions `xh`, volumes `vol`,
     /// densities `rho` and the workpiece's neighbour list `nl`; returns (surface power,
-    /// held power) [W m⁻¹].
+    /// held power) [W m⁻¹]. With `refresh` the conduction term, the surface flags and the
+    /// surface losses are evaluated anew; otherwise those of the last refresh are reused
+    /// and only the sources and the held power follow the current state.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn rates(
         &mut self,
         p: &Particles,
@@ -263,13 +287,41 @@ impl Thermal {
         rho: &[f64],
         nl: &NeighbourList<2>,
         t: f64,
+        refresh: bool,
     ) -> (f64, f64) {
-        let model = self.setup.model;
         let n = self.n_work;
         for i in 0..n {
             self.vol[i] = vol[i];
             self.rho_cp[i] = rho[i] * self.specific_heat;
         }
+        if refresh {
+            self.refresh_conduction(p, xh, nl, t);
+        }
+        // The heat a Dirichlet layer takes is what conduction carries out of the free
+        // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
+        let mut held = 0.0;
+        for i in 0..self.rate.len() {
+            if !self.held[i] {
+                held -= self.vol[i] * self.cond_rate[i];
+            }
+        }
+        for i in 0..self.rate.len() {
+            let source = if i < n { p.q_plastic[i] + p.q_fric[i] } else { 0.0 };
+            // Heat generated inside a held particle leaves through the Dirichlet layer.
+            if self.held[i] {
+                held += self.vol[i] * source;
+            }
+            self.rate[i] = (self.cond_rate[i] + source) / self.rho_cp[i] + self.loss_rate[i];
+        }
+        Dirichlet::hold_rate(&self.held, &mut self.rate);
+        (self.loss_power, held)
+    }
+
+    /// Conduction ∇·(k∇T) at the half-step temperatures, the surface flags, and the
+    /// surface losses of the open particles.
+    fn refresh_conduction(&mut self, p: &Particles, xh: &[Vector2<f64>], nl: &NeighbourList<2>, t: f64) {
+        let model = self.setup.model;
+        let n = self.n_work;
         let two_bodies = if let (Some(tool), Some(search)) = (&self.tool, self.search.as_mut()) {
             self.x[..n].copy_from_slice(xh);
             for k in 0..tool.x0.len() {
@@ -291,39 +343,38 @@ impl Thermal {
             nl_all,
             nl_body,
             Par::Rayon,
-            &mut self.rate,
+            &mut self.cond_rate,
         );
-        // The heat a Dirichlet layer takes is what conduction carries out of the free
-        // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
-        let mut held = 0.0;
-        for i in 0..self.rate.len() {
-            if !self.held[i] {
-                held -= self.vol[i] * self.rate[i];
-            }
-        }
-        for i in 0..self.rate.len() {
-            let source = if i < n { p.q_plastic[i] + p.q_fric[i] } else { 0.0 };
-            // Heat generated inside a held particle leaves through the Dirichlet layer.
-            if self.held[i] {
-                held += self.vol[i] * source;
-            }
-            self.rate[i] = (self.rate[i] + source) / self.rho_cp[i];
+        for i in 0..self.open.len() {
             // Open: a surface particle that is neither held nor touching the other body.
             let touching =
                 (i < n && p.f_ext[i] != Vector2::zeros()) || nl_all.neighbours(i).len() != nl_body.neighbours(i).len();
             self.open[i] = self.cond.surface()[i] && !self.held[i] && !touching;
         }
-        let mut loss = 0.0;
+        self.loss_rate.iter_mut().for_each(|r| *r = 0.0);
+        self.loss_power = 0.0;
         if self.setup.surface_losses {
             let flux = SurfaceSum(
                 Convection { h: self.setup.convection, ambient: self.setup.ambient },
                 Radiation { emissivity: self.setup.emissivity, sigma: STEFAN_BOLTZMANN, ambient: self.setup.ambient },
             );
-            loss =
-                add_surface_loss(&flux, &self.open, &self.area, &self.vol, &self.rho_cp, &self.t_half, &mut self.rate);
+            self.loss_power = add_surface_loss(
+                &flux,
+                &self.open,
+                &self.area,
+                &self.vol,
+                &self.rho_cp,
+                &self.t_half,
+                &mut self.loss_rate,
+            );
         }
-        Dirichlet::hold_rate(&self.held, &mut self.rate);
-        (loss, held)
+    }
+
+    /// The conduction interval in mechanical steps for step `dt` [s]: the setup's k,
+    /// capped so that k Δt stays within the thermal step limit.
+    pub fn conduction_interval(&self, rho0: f64, dt: f64) -> u64 {
+        let cap = (self.step_limit(rho0) / dt).floor().max(1.0) as u64;
+        u64::from(self.setup.conduction_every.max(1)).min(cap)
     }
 
     /// Advances the temperatures by `dt` and the audit by the step's flows.
