@@ -222,32 +222,49 @@ impl Case {
         c
     }
 
-    /// Parses `text` (from `file`), applies the `--set KEY=VALUE` edits, and checks it.
+    /// Parses `text` (from `file`), applies the `--set KEY=VALUE` edits, and checks it:
+    /// every key known and present, every value of its type, then [`check`](Self::check).
     pub fn parse(file: &str, text: &str, sets: &[String]) -> Result<Self, CaseError> {
         let invalid = |file: &str, message: String| CaseError::Invalid { file: file.into(), message };
-        let mut value: toml::Table = toml::from_str(text).map_err(|e| invalid(file, e.to_string()))?;
+        let schema = schema_root().clone();
+        let mut value: toml::Table = toml::from_str(text).map_err(|e| invalid(file, e.to_string().trim().into()))?;
         for s in sets {
             let (key, raw) = s.split_once('=').ok_or_else(|| invalid("--set", format!("'{s}' is not KEY=VALUE")))?;
+            let key = key.trim();
             let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
                 .ok()
                 .and_then(|mut t| t.remove("v"))
-                .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-            let mut table = &mut value;
+                .unwrap_or_else(|| toml::Value::String(raw.trim().to_string()));
             let parts: Vec<&str> = key.split('.').collect();
-            for part in &parts[..parts.len() - 1] {
+            let mut known = &schema;
+            let mut table = &mut value;
+            for (depth, part) in parts[..parts.len() - 1].iter().enumerate() {
+                let prefix = parts[..depth].join(".");
+                known = known
+                    .get(*part)
+                    .and_then(|v| v.as_table())
+                    .ok_or_else(|| invalid("--set", unknown_key(&schema, &prefix, part, "section")))?;
                 table = table
-                    .get_mut(*part)
-                    .and_then(|v| v.as_table_mut())
-                    .ok_or_else(|| invalid("--set", format!("'{key}': there is no section '{part}'")))?;
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .ok_or_else(|| invalid("--set", format!("'{key}': '{part}' is not a section in the case")))?;
             }
             let last = parts[parts.len() - 1];
-            if !table.contains_key(last) {
-                return Err(invalid("--set", format!("'{key}': there is no key '{last}' in that section")));
+            if known.get(last).is_none_or(|v| v.is_table()) {
+                let prefix = parts[..parts.len() - 1].join(".");
+                return Err(invalid("--set", unknown_key(&schema, &prefix, last, "key")));
             }
             table.insert(last.to_string(), parsed);
         }
-        let case: Case = value.try_into().map_err(|e: toml::de::Error| invalid(file, e.to_string()))?;
-        case.check().map_err(|m| invalid(file, m))?;
+        // A bad value that came from --set is blamed on it, not on the file.
+        let source = |m: String| {
+            let from_set = sets.iter().any(|s| s.split_once('=').is_some_and(|(k, _)| m.starts_with(k.trim())));
+            invalid(if from_set { "--set" } else { file }, m)
+        };
+        check_shape(&schema, &mut value, "").map_err(source)?;
+        let case: Case = value.try_into().map_err(|e: toml::de::Error| invalid(file, e.to_string().trim().into()))?;
+        case.check().map_err(source)?;
         Ok(case)
     }
 
@@ -286,7 +303,7 @@ impl Case {
         ];
         for (k, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{k} = {v}: must be a finite number > 0"));
+                return Err(bad(k, v, "must be a finite number > 0"));
             }
         }
         let ranges = [
@@ -303,7 +320,7 @@ impl Case {
             let ok = if closed { v >= lo && v <= hi } else { v > lo && v < hi };
             if !(v.is_finite() && ok) {
                 let (a, b) = if closed { ('[', ']') } else { ('(', ')') };
-                return Err(format!("{k} = {v}: must be in {a}{lo}, {hi}{b}"));
+                return Err(bad(k, v, &format!("must be in {a}{lo}, {hi}{b}")));
             }
         }
         for (k, v) in [
@@ -316,7 +333,7 @@ impl Case {
             ("thermal.convection", self.thermal.convection),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{k} = {v}: must be a finite number ≥ 0"));
+                return Err(bad(k, v, "must be a finite number ≥ 0"));
             }
         }
         if m.reference_temperature >= m.melting_temperature {
@@ -337,8 +354,24 @@ impl Case {
         if self.cut.distance >= w.length {
             return Err(format!("cut.distance = {}: must be below workpiece.length = {}", self.cut.distance, w.length));
         }
-        if self.output.frames == 0 || self.output.force_samples == 0 {
-            return Err("output.frames and output.force_samples: must be at least 1".into());
+        let nx = (w.length / self.dx()).round() + 1.0;
+        if nx * w.particles_over_height as f64 > MAX_PARTICLES {
+            return Err(format!(
+                "workpiece.particles_over_height = {} with workpiece.length = {}: {nx:.0} × {} particles, \
+                 more than the {MAX_PARTICLES:e} allowed",
+                w.particles_over_height, w.length, w.particles_over_height
+            ));
+        }
+        if self.tool.edge_radius >= 0.5 * self.tool.size {
+            return Err(bad("tool.edge_radius", self.tool.edge_radius, "must be below half of tool.size"));
+        }
+        for (k, v, max) in [
+            ("output.frames", self.output.frames, 100_000),
+            ("output.force_samples", self.output.force_samples, 10_000_000),
+        ] {
+            if v == 0 || v > max {
+                return Err(bad(k, v as f64, &format!("must be a whole number in [1, {max}]")));
+            }
         }
         Ok(())
     }
@@ -347,6 +380,167 @@ impl Case {
     pub fn dx(&self) -> f64 {
         self.workpiece.height / (self.workpiece.particles_over_height - 1) as f64
     }
+}
+
+/// The most workpiece particles a case may ask for (about 40 GB of state).
+pub const MAX_PARTICLES: f64 = 2e7;
+
+/// "key = value [unit]: allowed".
+fn bad(key: &str, v: f64, allowed: &str) -> String {
+    let u = unit(key).map(|u| format!(" [{u}]")).unwrap_or_default();
+    format!("{key} = {v}{u}: {allowed}")
+}
+
+/// The unit of every numeric key, for messages ("–" for pure numbers).
+pub const UNITS: &[(&str, &str)] = &[
+    ("workpiece.length", "m"),
+    ("workpiece.height", "m"),
+    ("workpiece.particles_over_height", "particles"),
+    ("workpiece.uncut_chip_thickness", "m"),
+    ("workpiece.material.density", "kg/m³"),
+    ("workpiece.material.young", "Pa"),
+    ("workpiece.material.poisson", "–"),
+    ("workpiece.material.conductivity", "W/(m K)"),
+    ("workpiece.material.specific_heat", "J/(kg K)"),
+    ("workpiece.material.jc_a", "Pa"),
+    ("workpiece.material.jc_b", "Pa"),
+    ("workpiece.material.jc_c", "–"),
+    ("workpiece.material.jc_m", "–"),
+    ("workpiece.material.jc_n", "–"),
+    ("workpiece.material.reference_strain_rate", "1/s"),
+    ("workpiece.material.reference_temperature", "K"),
+    ("workpiece.material.melting_temperature", "K"),
+    ("workpiece.material.taylor_quinney", "–"),
+    ("tool.rake_angle_deg", "°"),
+    ("tool.clearance_angle_deg", "°"),
+    ("tool.edge_radius", "m"),
+    ("tool.size", "m"),
+    ("tool.speed", "m/s"),
+    ("tool.density", "kg/m³"),
+    ("tool.conductivity", "W/(m K)"),
+    ("tool.specific_heat", "J/(kg K)"),
+    ("cut.distance", "m"),
+    ("cut.steady_from", "fraction of the cut distance"),
+    ("contact.friction", "–"),
+    ("contact.heat_fraction", "–"),
+    ("thermal.ambient", "K"),
+    ("thermal.convection", "W/(m² K)"),
+    ("thermal.emissivity", "–"),
+    ("output.frames", "frames"),
+    ("output.force_samples", "rows"),
+];
+
+/// The unit of `key`, if it has one.
+pub fn unit(key: &str) -> Option<&'static str> {
+    UNITS.iter().find(|(k, _)| *k == key).map(|(_, u)| *u)
+}
+
+/// The tree of keys of a case, with a value of the right type at each.
+fn schema() -> toml::Table {
+    toml::from_str(&Case::ti6al4v_318(41).to_toml()).expect("the built-in case is valid TOML")
+}
+
+/// Every key path under `table`, dotted from `prefix`.
+fn key_paths(table: &toml::Table, prefix: &str, out: &mut Vec<String>) {
+    for (k, v) in table {
+        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        if let Some(t) = v.as_table() {
+            key_paths(t, &path, out);
+        }
+        out.push(path);
+    }
+}
+
+/// "unknown key 'prefix.name'", with the nearest valid name if one is close.
+fn unknown_key(schema: &toml::Table, prefix: &str, name: &str, what: &str) -> String {
+    let full = if prefix.is_empty() { name.to_string() } else { format!("{prefix}.{name}") };
+    let mut paths = Vec::new();
+    key_paths(schema, "", &mut paths);
+    // The nearest by edit distance, first among the siblings, then anywhere.
+    let siblings: Vec<&String> = paths.iter().filter(|p| p.rsplit_once('.').map_or("", |(a, _)| a) == prefix).collect();
+    let nearest = |cands: &[&String], key: &str, last_only: bool| -> Option<String> {
+        cands
+            .iter()
+            .map(|p| {
+                let target = if last_only { p.rsplit('.').next().unwrap_or(p) } else { p.as_str() };
+                (strsim::damerau_levenshtein(key, target), (*p).clone())
+            })
+            .filter(|(d, p)| *d <= 2.max(key.len() / 3) && *d < p.len())
+            .min()
+            .map(|(_, p)| p)
+    };
+    let elsewhere: Vec<&String> = paths.iter().filter(|p| p.rsplit('.').next() == Some(name)).collect();
+    let hint = nearest(&siblings, name, true)
+        .or_else(|| elsewhere.first().map(|p| (*p).clone()))
+        .or_else(|| nearest(&paths.iter().collect::<Vec<_>>(), &full, false));
+    let valid: Vec<String> = siblings.iter().map(|p| p.rsplit('.').next().unwrap_or(p).to_string()).collect();
+    let section = if prefix.is_empty() { "the top level".to_string() } else { format!("[{prefix}]") };
+    match hint {
+        Some(h) => format!("unknown {what} '{full}' (did you mean '{h}'?); {section} has: {}", valid.join(", ")),
+        None => format!("unknown {what} '{full}'; {section} has: {}", valid.join(", ")),
+    }
+}
+
+/// What a value of the schema's type is called in messages.
+fn kind(v: &toml::Value) -> &'static str {
+    match v {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) => "a whole number",
+        toml::Value::Float(_) => "a number",
+        toml::Value::Boolean(_) => "true or false",
+        toml::Value::Datetime(_) => "a date",
+        toml::Value::Array(_) => "an array",
+        toml::Value::Table(_) => "a section",
+    }
+}
+
+/// Checks that `value` has exactly the keys of `schema`, each of the same type (a whole
+/// number is accepted for a number and converted); the first problem as a message.
+fn check_shape(schema: &toml::Table, value: &mut toml::Table, prefix: &str) -> Result<(), String> {
+    let path = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
+    for k in value.keys() {
+        if !schema.contains_key(k) {
+            let what = if value[k].is_table() { "section" } else { "key" };
+            return Err(unknown_key(schema_root(), prefix, k, what));
+        }
+    }
+    for (k, expected) in schema {
+        let key = path(k);
+        let Some(v) = value.get_mut(k) else {
+            return Err(match expected {
+                toml::Value::Table(_) => format!("missing section [{key}]"),
+                _ => format!("missing key '{key}'{}", unit(&key).map(|u| format!(" [{u}]")).unwrap_or_default()),
+            });
+        };
+        let unit_text = unit(&key).map(|u| format!(" [{u}]")).unwrap_or_default();
+        match (expected, &*v) {
+            (toml::Value::Table(s), toml::Value::Table(_)) => {
+                let s = s.clone();
+                check_shape(&s, v.as_table_mut().expect("a table"), &key)?;
+            }
+            (toml::Value::Float(_), toml::Value::Integer(i)) => *v = toml::Value::Float(*i as f64),
+            (toml::Value::Float(_), toml::Value::Float(_)) | (toml::Value::String(_), toml::Value::String(_)) => {}
+            (toml::Value::Integer(_), toml::Value::Integer(i)) if *i >= 0 => {}
+            (toml::Value::Integer(_), _) => {
+                return Err(format!("{key} = {v}: must be a whole number ≥ 0{unit_text}"));
+            }
+            _ => return Err(format!("{key} = {v}: must be {}{unit_text}", kind(expected))),
+        }
+    }
+    if prefix == "thermal" {
+        if let Some(toml::Value::String(m)) = value.get("model") {
+            if m != "reference" && m != "enhanced" {
+                return Err(format!("thermal.model = \"{m}\": must be \"reference\" or \"enhanced\""));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The schema from the top, for suggestions anywhere in the tree.
+fn schema_root() -> &'static toml::Table {
+    static ROOT: std::sync::OnceLock<toml::Table> = std::sync::OnceLock::new();
+    ROOT.get_or_init(schema)
 }
 
 #[cfg(test)]
@@ -382,6 +576,11 @@ mod tests {
         let e = Case::parse("x.toml", &text.replace("[cut]", "[cut]\nspeed = 3.0"), &[]).unwrap_err().to_string();
         assert!(e.contains("speed"), "{e}");
         let e = Case::parse("x.toml", "", &[]).unwrap_err().to_string();
-        assert!(e.contains("x.toml") && e.contains("workpiece"), "{e}");
+        assert!(e.starts_with("x.toml: missing section"), "{e}");
+        // A misspelt key gets the nearest valid name; a key of another section, its place.
+        let e = Case::parse("x.toml", &text.replace("heat_fraction", "heat_fractoin"), &[]).unwrap_err().to_string();
+        assert!(e.contains("did you mean 'contact.heat_fraction'"), "{e}");
+        let e = Case::parse("x.toml", &text, &["contact.emissivity=0.2".into()]).unwrap_err().to_string();
+        assert!(e.contains("did you mean 'thermal.emissivity'"), "{e}");
     }
 }
