@@ -1,7 +1,7 @@
 //! Orthogonal cutting: a case turned into a solver run, with its outputs (forces.csv,
 //! case.toml, summary.json, a ParaView series) written as the run goes.
 
-use std::io::Write as _;
+use std::io::{Seek as _, Write as _};
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector2;
@@ -171,6 +171,12 @@ pub enum RunError {
     /// The solver stopped.
     #[error("{0}")]
     Solver(StepError, Box<Summary>),
+    /// The case of a run to resume is not valid.
+    #[error("{0}")]
+    Case(crate::case::CaseError),
+    /// The checkpoint of a run to resume cannot be used.
+    #[error("{0}")]
+    Checkpoint(crate::checkpoint::CheckpointError),
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
@@ -243,68 +249,239 @@ pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> (f6
     (mean(&chip), mean(&tool), thickness)
 }
 
-/// Runs `case`, writing into `out`; `progress(step, time, cut_length, fraction)` is called
-/// now and then.
-pub fn run(case: &Case, out: &Path, mut progress: impl FnMut(&Solid, f64)) -> Result<Summary, RunError> {
+/// How a run is driven, beyond its case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    /// Write a checkpoint after this many seconds of wall time since the last one;
+    /// `None`: never.
+    pub checkpoint_every: Option<f64>,
+    /// The time step times this factor: 1 for every real run; above 1 only to see the
+    /// stability watchdog at work (tests, demonstrations).
+    pub time_step_factor: f64,
+}
+
+impl Default for RunOptions {
+    /// A checkpoint every ten minutes.
+    fn default() -> Self {
+        Self { checkpoint_every: Some(600.0), time_step_factor: 1.0 }
+    }
+}
+
+/// The checkpoint file of a run in `out`.
+pub fn checkpoint_path(out: &Path) -> PathBuf {
+    out.join("checkpoint.bin")
+}
+
+/// The driver's own state between steps: sampling clocks and running sums.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Driver {
+    next_frame: f64,
+    next_sample: f64,
+    fc_sum: f64,
+    ft_sum: f64,
+    n_avg: u64,
+    fc_acc: f64,
+    ft_acc: f64,
+    n_acc: u64,
+    deepest: f64,
+    wall_before: f64,
+    forces_bytes: u64,
+}
+
+impl Driver {
+    fn save(&self, w: &mut crate::checkpoint::Writer) {
+        for v in [self.next_frame, self.next_sample, self.fc_sum, self.ft_sum, self.fc_acc, self.ft_acc, self.deepest] {
+            w.f64(v);
+        }
+        w.f64(self.wall_before);
+        w.u64(self.n_avg);
+        w.u64(self.n_acc);
+        w.u64(self.forces_bytes);
+    }
+    fn restore(r: &mut crate::checkpoint::Reader) -> Result<Self, crate::checkpoint::CheckpointError> {
+        let mut d = Self::default();
+        for v in [
+            &mut d.next_frame,
+            &mut d.next_sample,
+            &mut d.fc_sum,
+            &mut d.ft_sum,
+            &mut d.fc_acc,
+            &mut d.ft_acc,
+            &mut d.deepest,
+            &mut d.wall_before,
+        ] {
+            *v = r.f64()?;
+        }
+        d.n_avg = r.u64()?;
+        d.n_acc = r.u64()?;
+        d.forces_bytes = r.u64()?;
+        Ok(d)
+    }
+}
+
+/// Runs `case`, writing into `out`; `progress(solver, fraction)` is called now and then.
+pub fn run(case: &Case, out: &Path, progress: impl FnMut(&Solid, f64)) -> Result<Summary, RunError> {
+    run_with(case, out, &RunOptions { checkpoint_every: None, ..RunOptions::default() }, progress)
+}
+
+/// As [`run`], with checkpoints as `opts` says.
+pub fn run_with(
+    case: &Case,
+    out: &Path,
+    opts: &RunOptions,
+    progress: impl FnMut(&Solid, f64),
+) -> Result<Summary, RunError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
     let case_path = out.join("case.toml");
-    write_atomic(&case_path, case.to_toml().as_bytes()).map_err(io(&case_path))?;
-    let (mut solid, mut contact) = build(case);
+    let text = case.to_toml();
+    write_atomic(&case_path, text.as_bytes()).map_err(io(&case_path))?;
+    let _ = std::fs::remove_file(checkpoint_path(out));
+    let (mut solid, contact) = build(case);
+    solid.dt *= opts.time_step_factor;
+    let forces_path = out.join("forces.csv");
+    let mut forces = std::fs::File::create(&forces_path).map_err(io(&forces_path))?;
+    let header = "time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm\n";
+    forces.write_all(header.as_bytes()).and_then(|()| forces.flush()).map_err(io(&forces_path))?;
+    let t_end = case.cut.distance / case.tool.speed;
+    let driver = Driver {
+        next_sample: t_end / case.output.force_samples as f64,
+        forces_bytes: header.len() as u64,
+        ..Driver::default()
+    };
+    let series = VtuSeries::new(out, "cut");
+    drive(case, &text, out, opts, solid, contact, driver, series, forces, progress)
+}
+
+/// Continues the run in `out` from its checkpoint, appending to its outputs; the case is
+/// the `case.toml` the run wrote. The result is the same, bit for bit, as a run that was
+/// never interrupted.
+pub fn resume(out: &Path, opts: &RunOptions, progress: impl FnMut(&Solid, f64)) -> Result<(Case, Summary), RunError> {
+    let case_path = out.join("case.toml");
+    let text = std::fs::read_to_string(&case_path).map_err(io(&case_path))?;
+    let case = Case::parse(&case_path.display().to_string(), &text, &[]).map_err(RunError::Case)?;
+    let ck_path = checkpoint_path(out);
+    let bytes = std::fs::read(&ck_path).map_err(io(&ck_path))?;
+    let file = ck_path.display().to_string();
+    let mut r = crate::checkpoint::Reader::new(&file, &bytes).map_err(RunError::Checkpoint)?;
+    let restored = (|| {
+        if r.u64()? != crate::checkpoint::fingerprint(text.as_bytes()) {
+            return Err(r.error("it was written for another case.toml"));
+        }
+        let driver = Driver::restore(&mut r)?;
+        let n = r.u64()? as usize;
+        let mut frames = Vec::with_capacity(n.min(1 << 20));
+        for _ in 0..n {
+            frames.push((r.f64()?, r.str()?));
+        }
+        let (mut solid, contact) = build(&case);
+        solid.restore_state(&mut r)?;
+        r.finish()?;
+        Ok((driver, frames, solid, contact))
+    })();
+    let (driver, frames, solid, contact) = restored.map_err(RunError::Checkpoint)?;
+    let forces_path = out.join("forces.csv");
+    let mut forces = std::fs::OpenOptions::new().write(true).open(&forces_path).map_err(io(&forces_path))?;
+    // Rows written after the checkpoint are written again by the resumed run.
+    forces
+        .set_len(driver.forces_bytes)
+        .and_then(|()| forces.seek(std::io::SeekFrom::End(0)).map(|_| ()))
+        .map_err(io(&forces_path))?;
+    let series = VtuSeries::resume(out, "cut", frames);
+    let summary = drive(&case, &text, out, opts, solid, contact, driver, series, forces, progress)?;
+    Ok((case, summary))
+}
+
+/// Writes the checkpoint of the state between two steps, atomically.
+fn write_checkpoint(
+    out: &Path,
+    text: &str,
+    driver: &Driver,
+    series: &VtuSeries,
+    solid: &Solid,
+) -> Result<(), RunError> {
+    let mut w = crate::checkpoint::Writer::new();
+    w.u64(crate::checkpoint::fingerprint(text.as_bytes()));
+    driver.save(&mut w);
+    w.u64(series.frames().len() as u64);
+    for (t, name) in series.frames() {
+        w.f64(*t);
+        w.str(name);
+    }
+    solid.save_state(&mut w);
+    let path = checkpoint_path(out);
+    write_atomic(&path, w.bytes()).map_err(io(&path))
+}
+
+/// The time loop from the state given to the end of the cut, then the summary.
+#[allow(clippy::too_many_arguments)]
+fn drive(
+    case: &Case,
+    text: &str,
+    out: &Path,
+    opts: &RunOptions,
+    mut solid: Solid,
+    mut contact: ToolContact,
+    mut d: Driver,
+    mut series: VtuSeries,
+    mut forces: std::fs::File,
+    mut progress: impl FnMut(&Solid, f64),
+) -> Result<Summary, RunError> {
+    let forces_path = out.join("forces.csv");
     let dx = case.dx();
     let vc = case.tool.speed;
     let t_end = case.cut.distance / vc;
-    let forces_path = out.join("forces.csv");
-    let mut forces = std::fs::File::create(&forces_path).map_err(io(&forces_path))?;
-    writeln!(forces, "time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm").map_err(io(&forces_path))?;
-    let mut series = VtuSeries::new(out, "cut");
     let frame_dt = t_end / case.output.frames as f64;
     let sample_dt = t_end / case.output.force_samples as f64;
-    let (mut next_frame, mut next_sample) = (0.0, sample_dt);
     let steady_from = case.cut.steady_from * t_end;
-    let (mut fc_sum, mut ft_sum, mut n_avg) = (0.0, 0.0, 0usize);
-    let (mut fc_acc, mut ft_acc, mut n_acc) = (0.0, 0.0, 0usize);
-    let mut deepest: f64 = 0.0;
     let start = std::time::Instant::now();
+    let mut last_checkpoint = std::time::Instant::now();
     let mut stopped = None;
     while solid.time < t_end {
-        if solid.time >= next_frame {
+        if solid.time >= d.next_frame {
             let path = out.join("cut.pvd");
             frame(&mut series, &solid, &contact).map_err(io(&path))?;
-            next_frame += frame_dt;
+            d.next_frame += frame_dt;
         }
         if let Err(e) = solid.step_with(&mut contact) {
             stopped = Some(e);
             break;
         }
         let (fc, ft) = (-contact.force.x * 1e-3, contact.force.y * 1e-3);
-        deepest = deepest.max(contact.max_penetration);
-        fc_acc += fc;
-        ft_acc += ft;
-        n_acc += 1;
+        d.deepest = d.deepest.max(contact.max_penetration);
+        d.fc_acc += fc;
+        d.ft_acc += ft;
+        d.n_acc += 1;
         if solid.time >= steady_from {
-            fc_sum += fc;
-            ft_sum += ft;
-            n_avg += 1;
+            d.fc_sum += fc;
+            d.ft_sum += ft;
+            d.n_avg += 1;
         }
-        if solid.time >= next_sample {
+        if solid.time >= d.next_sample {
             // The mean over the steps since the last sample: the raw penalty force is noisy.
-            let (f1, f2) = (fc_acc / n_acc as f64, ft_acc / n_acc as f64);
-            writeln!(forces, "{:.6e},{:.6e},{:.6e},{:.6e}", solid.time, solid.time * vc * 1e3, f1, f2)
-                .and_then(|()| forces.flush())
-                .map_err(io(&forces_path))?;
-            (fc_acc, ft_acc, n_acc) = (0.0, 0.0, 0);
-            next_sample += sample_dt;
+            let (f1, f2) = (d.fc_acc / d.n_acc as f64, d.ft_acc / d.n_acc as f64);
+            let row = format!("{:.6e},{:.6e},{:.6e},{:.6e}\n", solid.time, solid.time * vc * 1e3, f1, f2);
+            forces.write_all(row.as_bytes()).and_then(|()| forces.flush()).map_err(io(&forces_path))?;
+            d.forces_bytes += row.len() as u64;
+            (d.fc_acc, d.ft_acc, d.n_acc) = (0.0, 0.0, 0);
+            d.next_sample += sample_dt;
             progress(&solid, solid.time / t_end);
+            if opts.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every) {
+                let wall = d.wall_before;
+                d.wall_before += start.elapsed().as_secs_f64();
+                write_checkpoint(out, text, &d, &series, &solid)?;
+                d.wall_before = wall;
+                last_checkpoint = std::time::Instant::now();
+            }
         }
     }
     let _ = frame(&mut series, &solid, &contact);
-    let wall = start.elapsed().as_secs_f64();
+    let wall = d.wall_before + start.elapsed().as_secs_f64();
     let (t_chip, t_tool, chip) = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
     let a = th.audit;
     let summary = Summary {
-        fc_mean_n_per_mm: fc_sum / n_avg.max(1) as f64,
-        ft_mean_n_per_mm: ft_sum / n_avg.max(1) as f64,
+        fc_mean_n_per_mm: d.fc_sum / d.n_avg.max(1) as f64,
+        ft_mean_n_per_mm: d.ft_sum / d.n_avg.max(1) as f64,
         steady_window_mm: [steady_from * vc * 1e3, solid.time * vc * 1e3],
         rake_face_temperature_chip_k: t_chip,
         rake_face_temperature_tool_k: t_tool,
@@ -312,7 +489,7 @@ pub fn run(case: &Case, out: &Path, mut progress: impl FnMut(&Solid, f64)) -> Re
         max_temperature_k: solid.p.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         max_plastic_strain: solid.p.eps_p.iter().cloned().fold(0.0, f64::max),
         energy_imbalance_rel: a.imbalance_rel(),
-        max_tool_penetration_over_dx: deepest / dx,
+        max_tool_penetration_over_dx: d.deepest / dx,
         particles: solid.p.len(),
         steps: solid.step,
         wall_seconds: wall,
@@ -331,6 +508,9 @@ pub fn run(case: &Case, out: &Path, mut progress: impl FnMut(&Solid, f64)) -> Re
     write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
     match stopped {
         Some(e) => Err(RunError::Solver(e, Box::new(summary))),
-        None => Ok(summary),
+        None => {
+            let _ = std::fs::remove_file(checkpoint_path(out));
+            Ok(summary)
+        }
     }
 }

@@ -5,6 +5,7 @@
 //! verification ([`material_point`]), and ParaView output ([`vtk`]).
 
 pub mod case;
+pub mod checkpoint;
 pub mod cutting;
 pub mod material_point;
 pub mod particles;

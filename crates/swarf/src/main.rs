@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use swarf::case::Case;
-use swarf::cutting::{RunError, run};
+use swarf::cutting::{RunError, RunOptions, Summary, run, run_with};
 
 #[derive(Parser)]
 #[command(name = "swarf", version, about = "Orthogonal metal cutting with smoothed particle hydrodynamics")]
@@ -30,6 +30,25 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Write a checkpoint (DIR/checkpoint.bin) every this many seconds of wall time;
+        /// 0: never.
+        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+        checkpoint_every: f64,
+        /// Multiply the stable time step by F (diagnostic: F > 1 makes the run unstable on
+        /// purpose, to see the watchdog stop it).
+        #[arg(long, value_name = "F", default_value_t = 1.0, hide = true)]
+        unsafe_time_step_factor: f64,
+    },
+    /// Continue a run from its checkpoint, appending to its outputs.
+    Resume {
+        /// The output directory of the run.
+        dir: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Write a checkpoint every this many seconds of wall time; 0: never.
+        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+        checkpoint_every: f64,
     },
     /// Run the variants of a case: one run per value of KEY, and a comparison table.
     Sweep {
@@ -142,67 +161,123 @@ fn main() -> ExitCode {
             }
             sweep(&case, &vary, &sets, &out)
         }
-        Command::Run { case, out, sets, threads: n } => {
+        Command::Run { case, out, sets, threads: n, checkpoint_every, unsafe_time_step_factor } => {
             if let Err(code) = threads(n) {
                 return code;
             }
+            let Some(mut opts) = run_options(checkpoint_every) else { return ExitCode::from(2) };
+            if !(unsafe_time_step_factor.is_finite() && unsafe_time_step_factor > 0.0) {
+                eprintln!("error: --unsafe-time-step-factor {unsafe_time_step_factor}: must be a number > 0");
+                return ExitCode::from(2);
+            }
+            opts.time_step_factor = unsafe_time_step_factor;
             let case = match load(case.as_deref(), &sets) {
                 Ok(c) => c,
                 Err(code) => return code,
             };
-            let bar = ProgressBar::new(1000);
-            bar.set_style(
-                ProgressStyle::with_template("{bar:30} {percent:>3}% {msg} [{elapsed_precise}, {eta} left]")
-                    .expect("a valid template"),
-            );
-            let vc = case.tool.speed;
-            let n = (case.workpiece.length / case.dx()).round() as usize + 1;
-            let particles = n * case.workpiece.particles_over_height;
-            let started = std::time::Instant::now();
-            let result = run(&case, &out, |solid, fraction| {
-                bar.set_position((fraction * 1000.0) as u64);
-                let rate = solid.step as f64 * particles as f64 / started.elapsed().as_secs_f64();
-                bar.set_message(format!(
-                    "step {} t {:.3e} s cut {:.4} mm {:.2e} particle-steps/s",
-                    solid.step,
-                    solid.time,
-                    solid.time * vc * 1e3,
-                    rate
-                ));
-            });
+            let bar = progress_bar();
+            let result = run_with(&case, &out, &opts, progress(&bar, &case));
             bar.finish_and_clear();
-            match result {
-                Ok(s) => {
-                    println!(
-                        "Fc {:.1} N/mm, Ft {:.1} N/mm (steady {:.3}–{:.3} mm); Tmax {:.0} K; audit imbalance {:.2e}; {} steps in {:.1} s",
-                        s.fc_mean_n_per_mm,
-                        s.ft_mean_n_per_mm,
-                        s.steady_window_mm[0],
-                        s.steady_window_mm[1],
-                        s.max_temperature_k,
-                        s.energy_imbalance_rel,
-                        s.steps,
-                        s.wall_seconds
-                    );
-                    println!(
-                        "rake face: chip {:.0} K, tool {:.0} K; chip thickness {:.3} mm; deepest penetration {:.3} Δx",
-                        s.rake_face_temperature_chip_k,
-                        s.rake_face_temperature_tool_k,
-                        s.chip_thickness_mm,
-                        s.max_tool_penetration_over_dx
-                    );
-                    println!("outputs in {}", out.display());
-                    ExitCode::SUCCESS
-                }
-                Err(RunError::Solver(e, _)) => {
-                    eprintln!("error: {e}\nthe outputs written so far are in {}", out.display());
-                    ExitCode::from(3)
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
+            report(result, &out)
+        }
+        Command::Resume { dir, threads: n, checkpoint_every } => {
+            if let Err(code) = threads(n) {
+                return code;
             }
+            let Some(opts) = run_options(checkpoint_every) else { return ExitCode::from(2) };
+            let case_path = dir.join("case.toml");
+            let case = match Case::load(&case_path, &[]) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("error: {e}\n(is {} the output directory of a run?)", dir.display());
+                    return ExitCode::from(2);
+                }
+            };
+            let bar = progress_bar();
+            let result = swarf::cutting::resume(&dir, &opts, progress(&bar, &case)).map(|(_, s)| s);
+            bar.finish_and_clear();
+            report(result, &dir)
+        }
+    }
+}
+
+fn run_options(checkpoint_every: f64) -> Option<RunOptions> {
+    if !(checkpoint_every.is_finite() && checkpoint_every >= 0.0) {
+        eprintln!("error: --checkpoint-every {checkpoint_every}: must be a number of seconds ≥ 0 (0: never)");
+        return None;
+    }
+    Some(RunOptions { checkpoint_every: (checkpoint_every > 0.0).then_some(checkpoint_every), ..RunOptions::default() })
+}
+
+fn progress_bar() -> ProgressBar {
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {percent:>3}% {msg} [{elapsed_precise}, {eta} left]")
+            .expect("a valid template"),
+    );
+    bar
+}
+
+/// Progress: step, simulated time, cut length and the rate since this process started.
+fn progress<'a>(bar: &'a ProgressBar, case: &Case) -> impl FnMut(&swarf::Solid, f64) + 'a {
+    let vc = case.tool.speed;
+    let started = std::time::Instant::now();
+    let mut first_step = None;
+    move |solid, fraction| {
+        bar.set_position((fraction * 1000.0) as u64);
+        let first = *first_step.get_or_insert(solid.step);
+        let rate = (solid.step - first) as f64 * solid.p.len() as f64 / started.elapsed().as_secs_f64();
+        bar.set_message(format!(
+            "step {} t {:.3e} s cut {:.4} mm {:.2e} particle-steps/s",
+            solid.step,
+            solid.time,
+            solid.time * vc * 1e3,
+            rate
+        ));
+    }
+}
+
+fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode {
+    match result {
+        Ok(s) => {
+            println!(
+                "Fc {:.1} N/mm, Ft {:.1} N/mm (steady {:.3}–{:.3} mm); Tmax {:.0} K; audit imbalance {:.2e}; {} steps in {:.1} s",
+                s.fc_mean_n_per_mm,
+                s.ft_mean_n_per_mm,
+                s.steady_window_mm[0],
+                s.steady_window_mm[1],
+                s.max_temperature_k,
+                s.energy_imbalance_rel,
+                s.steps,
+                s.wall_seconds
+            );
+            println!(
+                "rake face: chip {:.0} K, tool {:.0} K; chip thickness {:.3} mm; deepest penetration {:.3} Δx",
+                s.rake_face_temperature_chip_k,
+                s.rake_face_temperature_tool_k,
+                s.chip_thickness_mm,
+                s.max_tool_penetration_over_dx
+            );
+            let [plastic, friction, surface, held] = s.heat_j_per_m;
+            println!(
+                "energy audit [J/m]: plastic {plastic:.4e} + friction {friction:.4e} in, surface {surface:.4e} + \
+                 Dirichlet {held:.4e} out, imbalance {:.2e}",
+                s.energy_imbalance_rel
+            );
+            println!("outputs in {}", out.display());
+            ExitCode::SUCCESS
+        }
+        Err(RunError::Solver(e, _)) => {
+            eprintln!("error: {e}\nthe outputs written so far (last frame, summary.json) are in {}", out.display());
+            ExitCode::from(3)
+        }
+        Err(e @ (RunError::Case(_) | RunError::Checkpoint(_))) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
         }
     }
 }

@@ -326,6 +326,116 @@ impl Solid {
         self
     }
 
+    /// Writes the state a step needs (particles, time, step, rates of the last step,
+    /// energies, thermal state) into a checkpoint.
+    pub fn save_state(&self, w: &mut crate::checkpoint::Writer) {
+        let p = &self.p;
+        w.u64(p.len() as u64);
+        w.vec2s(&p.x);
+        w.vec2s(&p.v);
+        w.f64s(&p.rho);
+        w.f64s(&p.mass);
+        w.deviators(&p.s);
+        w.f64s(&p.eps_p);
+        w.f64s(&p.eps_dot);
+        w.f64s(&p.temp);
+        w.f64s(&p.q_plastic);
+        w.f64s(&p.q_fric);
+        w.vec2s(&p.f_ext);
+        w.vec2s(&p.f_fric);
+        w.vec2s(&p.x0);
+        w.u32s(p.flags.iter().map(|&f| u32::from(f)));
+        w.u32s(p.id.iter().copied());
+        w.f64(self.time);
+        w.u64(self.step);
+        w.f64(self.dt);
+        let e = &self.energy;
+        for v in [
+            e.kinetic,
+            e.elastic,
+            e.plastic_work,
+            e.viscous,
+            e.external_work,
+            e.artificial_stress_work,
+            e.initial_total,
+        ] {
+            w.f64(v);
+        }
+        w.f64(self.thermal_flows.0);
+        w.f64(self.thermal_flows.1);
+        w.u64(self.conduction_every);
+        w.f64s(&self.kin.iter().map(|k| k.drho).collect::<Vec<_>>());
+        w.deviators(&self.kin.iter().map(|k| k.ds).collect::<Vec<_>>());
+        w.vec2s(&self.kin.iter().map(|k| k.dx).collect::<Vec<_>>());
+        w.vec2s(&self.mom.iter().map(|m| m.dv).collect::<Vec<_>>());
+        if let Some(th) = &self.thermal {
+            th.save_state(w);
+        }
+    }
+
+    /// Restores what [`save_state`](Self::save_state) wrote into a solver built for the
+    /// same case.
+    pub fn restore_state(
+        &mut self,
+        r: &mut crate::checkpoint::Reader,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        let n = self.p.len();
+        if r.u64()? as usize != n {
+            return Err(r.error("the particle count differs from the case's"));
+        }
+        let p = &mut self.p;
+        r.vec2s_into(&mut p.x, "x")?;
+        r.vec2s_into(&mut p.v, "v")?;
+        r.f64s_into(&mut p.rho, "rho")?;
+        r.f64s_into(&mut p.mass, "mass")?;
+        r.deviators_into(&mut p.s, "s")?;
+        r.f64s_into(&mut p.eps_p, "eps_p")?;
+        r.f64s_into(&mut p.eps_dot, "eps_dot")?;
+        r.f64s_into(&mut p.temp, "temp")?;
+        r.f64s_into(&mut p.q_plastic, "q_plastic")?;
+        r.f64s_into(&mut p.q_fric, "q_fric")?;
+        r.vec2s_into(&mut p.f_ext, "f_ext")?;
+        r.vec2s_into(&mut p.f_fric, "f_fric")?;
+        r.vec2s_into(&mut p.x0, "x0")?;
+        r.u32s_into(&mut p.flags, "flags", |v| u8::try_from(v).ok())?;
+        r.u32s_into(&mut p.id, "id", Some)?;
+        self.time = r.f64()?;
+        self.step = r.u64()?;
+        self.dt = r.f64()?;
+        let e = &mut self.energy;
+        for v in [
+            &mut e.kinetic,
+            &mut e.elastic,
+            &mut e.plastic_work,
+            &mut e.viscous,
+            &mut e.external_work,
+            &mut e.artificial_stress_work,
+            &mut e.initial_total,
+        ] {
+            *v = r.f64()?;
+        }
+        self.thermal_flows = (r.f64()?, r.f64()?);
+        self.conduction_every = r.u64()?.max(1);
+        let mut drho = vec![0.0; n];
+        let mut ds = vec![Deviator::default(); n];
+        let mut dx = vec![Vector2::zeros(); n];
+        let mut dv = vec![Vector2::zeros(); n];
+        r.f64s_into(&mut drho, "drho")?;
+        r.deviators_into(&mut ds, "ds")?;
+        r.vec2s_into(&mut dx, "dx")?;
+        r.vec2s_into(&mut dv, "dv")?;
+        for i in 0..n {
+            self.kin[i].drho = drho[i];
+            self.kin[i].ds = ds[i];
+            self.kin[i].dx = dx[i];
+            self.mom[i].dv = dv[i];
+        }
+        if let Some(th) = self.thermal.as_mut() {
+            th.restore_state(r)?;
+        }
+        Ok(())
+    }
+
     /// The conduction interval in steps (1 without a thermal model).
     pub fn conduction_every(&self) -> u64 {
         self.conduction_every

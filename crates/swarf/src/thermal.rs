@@ -147,6 +147,8 @@ pub struct Thermal {
     loss_rate: Vec<f64>,
     /// Surface-loss power of the last conduction evaluation [W m⁻¹].
     loss_power: f64,
+    /// The surface flags of the last conduction evaluation.
+    surface: Vec<bool>,
     /// Temperatures at the half step [K].
     pub(crate) t_half: Vec<f64>,
     search: Option<NeighbourSearch<2>>,
@@ -189,6 +191,7 @@ impl Thermal {
             cond_rate: vec![0.0; n],
             loss_rate: vec![0.0; n],
             loss_power: 0.0,
+            surface: vec![false; n],
             t_half: p.temp.clone(),
             search: None,
             kernel: CubicSpline::new(h),
@@ -250,9 +253,9 @@ impl Thermal {
         work + tool
     }
 
-    /// The surface flags of the last step (λ < λ_s).
+    /// The surface flags of the last conduction evaluation (λ < λ_s), workpiece then tool.
     pub fn surface(&self) -> &[bool] {
-        self.cond.surface()
+        &self.surface
     }
 
     /// λ of the last step.
@@ -345,6 +348,8 @@ impl Thermal {
             Par::Rayon,
             &mut self.cond_rate,
         );
+        self.surface.clear();
+        self.surface.extend_from_slice(self.cond.surface());
         for i in 0..self.open.len() {
             // Open: a surface particle that is neither held nor touching the other body.
             let touching =
@@ -368,6 +373,49 @@ impl Thermal {
                 &mut self.loss_rate,
             );
         }
+    }
+
+    /// Writes the thermal state into a checkpoint.
+    pub(crate) fn save_state(&self, w: &mut crate::checkpoint::Writer) {
+        w.f64s(&self.rate);
+        w.f64s(&self.cond_rate);
+        w.f64s(&self.loss_rate);
+        w.f64(self.loss_power);
+        w.u32s(self.surface.iter().map(|&s| u32::from(s)));
+        w.f64s(self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
+        let a = &self.audit;
+        for v in [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed, a.initial_thermal, a.thermal]
+        {
+            w.f64(v);
+        }
+    }
+
+    /// Restores what [`save_state`](Self::save_state) wrote.
+    pub(crate) fn restore_state(
+        &mut self,
+        r: &mut crate::checkpoint::Reader,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        r.f64s_into(&mut self.rate, "thermal rate")?;
+        r.f64s_into(&mut self.cond_rate, "conduction rate")?;
+        r.f64s_into(&mut self.loss_rate, "surface-loss rate")?;
+        self.loss_power = r.f64()?;
+        self.surface.resize(self.rate.len(), false);
+        r.u32s_into(&mut self.surface, "surface flags", |v| (v <= 1).then_some(v == 1))?;
+        let mut empty = Vec::new();
+        let tool_temp = self.tool.as_mut().map_or(&mut empty, |t| &mut t.temp);
+        r.f64s_into(tool_temp, "tool temperature")?;
+        let a = &mut self.audit;
+        for v in [
+            &mut a.plastic_heat,
+            &mut a.frictional_heat,
+            &mut a.surface_loss,
+            &mut a.dirichlet_removed,
+            &mut a.initial_thermal,
+            &mut a.thermal,
+        ] {
+            *v = r.f64()?;
+        }
+        Ok(())
     }
 
     /// The conduction interval in mechanical steps for step `dt` [s]: the setup's k,

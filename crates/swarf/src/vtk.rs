@@ -109,6 +109,16 @@ impl VtuSeries {
         Self { dir: dir.to_path_buf(), stem: stem.to_string(), frames: Vec::new() }
     }
 
+    /// A series that continues after `frames` (time, file name) already written.
+    pub fn resume(dir: &Path, stem: &str, frames: Vec<(f64, String)>) -> Self {
+        Self { dir: dir.to_path_buf(), stem: stem.to_string(), frames }
+    }
+
+    /// The frames written so far: (time [s], file name).
+    pub fn frames(&self) -> &[(f64, String)] {
+        &self.frames
+    }
+
     /// Frames written so far.
     pub fn len(&self) -> usize {
         self.frames.len()

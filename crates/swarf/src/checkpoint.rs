@@ -1,0 +1,222 @@
+//! Checkpoints: the complete state of a run as one binary file, written atomically
+//! (write, fsync, rename) and read back so that a resumed run continues bit for bit.
+//!
+//! The format is a magic word, a version, and then values in a fixed order, each array
+//! preceded by its length; every number is stored as its little-endian bits.
+
+use nalgebra::Vector2;
+use swarf_material::Deviator;
+
+/// The first bytes of a checkpoint file.
+pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
+/// The format version written and accepted.
+pub const VERSION: u64 = 1;
+
+/// A checkpoint that cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: not a usable checkpoint: {reason}")]
+pub struct CheckpointError {
+    /// The file.
+    pub file: String,
+    /// What is wrong with it.
+    pub reason: String,
+}
+
+/// Builds a checkpoint in memory.
+#[derive(Default)]
+pub struct Writer(Vec<u8>);
+
+impl Writer {
+    /// A buffer that starts with the magic word and version.
+    pub fn new() -> Self {
+        let mut w = Self(MAGIC.to_vec());
+        w.u64(VERSION);
+        w
+    }
+    /// The bytes so far.
+    pub fn bytes(&self) -> &[u8] {
+        &self.0
+    }
+    /// One integer.
+    pub fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    /// One number.
+    pub fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+    /// A string.
+    pub fn str(&mut self, s: &str) {
+        self.u64(s.len() as u64);
+        self.0.extend_from_slice(s.as_bytes());
+    }
+    /// Numbers.
+    pub fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        v.iter().for_each(|&x| self.f64(x));
+    }
+    /// Vectors.
+    pub fn vec2s(&mut self, v: &[Vector2<f64>]) {
+        self.u64(v.len() as u64);
+        v.iter().for_each(|x| {
+            self.f64(x.x);
+            self.f64(x.y)
+        });
+    }
+    /// Stress deviators.
+    pub fn deviators(&mut self, v: &[Deviator]) {
+        self.u64(v.len() as u64);
+        v.iter().for_each(|s| [s.xx, s.yy, s.zz, s.xy].into_iter().for_each(|x| self.f64(x)));
+    }
+    /// Small integers.
+    pub fn u32s(&mut self, v: impl ExactSizeIterator<Item = u32>) {
+        self.u64(v.len() as u64);
+        v.for_each(|x| self.0.extend_from_slice(&x.to_le_bytes()));
+    }
+}
+
+/// Reads a checkpoint back, in the order it was written.
+pub struct Reader<'a> {
+    buf: &'a [u8],
+    pos: usize,
+    file: String,
+}
+
+impl<'a> Reader<'a> {
+    /// Checks the magic word and version of `buf`, read from `file`.
+    pub fn new(file: &str, buf: &'a [u8]) -> Result<Self, CheckpointError> {
+        let mut r = Self { buf, pos: 0, file: file.into() };
+        if buf.len() < 16 || &buf[..8] != MAGIC {
+            return Err(r.error("it does not start with the swarf checkpoint magic"));
+        }
+        r.pos = 8;
+        let v = r.u64()?;
+        if v != VERSION {
+            return Err(r.error(&format!("format version {v}, this swarf reads {VERSION}")));
+        }
+        Ok(r)
+    }
+    /// An error about this file.
+    pub fn error(&self, reason: &str) -> CheckpointError {
+        CheckpointError { file: self.file.clone(), reason: reason.into() }
+    }
+    fn take(&mut self, n: usize) -> Result<&'a [u8], CheckpointError> {
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.buf.len());
+        let end = end.ok_or_else(|| self.error("it ends early (truncated)"))?;
+        let s = &self.buf[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+    /// One integer.
+    pub fn u64(&mut self) -> Result<u64, CheckpointError> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+    }
+    /// One number.
+    pub fn f64(&mut self) -> Result<f64, CheckpointError> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+    /// A string.
+    pub fn str(&mut self) -> Result<String, CheckpointError> {
+        let n = self.u64()? as usize;
+        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| self.error("a string is not UTF-8"))
+    }
+    fn len(&mut self, expected: Option<usize>, what: &str) -> Result<usize, CheckpointError> {
+        let n = self.u64()? as usize;
+        match expected {
+            Some(e) if e != n => Err(self.error(&format!("{what}: {n} entries where this case has {e}"))),
+            _ if n > self.buf.len() => Err(self.error(&format!("{what}: impossible length {n}"))),
+            _ => Ok(n),
+        }
+    }
+    /// Numbers into `out` (of the length the case implies).
+    pub fn f64s_into(&mut self, out: &mut [f64], what: &str) -> Result<(), CheckpointError> {
+        self.len(Some(out.len()), what)?;
+        for v in out.iter_mut() {
+            *v = self.f64()?;
+        }
+        Ok(())
+    }
+    /// Numbers of any length.
+    pub fn f64s(&mut self, what: &str) -> Result<Vec<f64>, CheckpointError> {
+        let n = self.len(None, what)?;
+        (0..n).map(|_| self.f64()).collect()
+    }
+    /// Vectors into `out`.
+    pub fn vec2s_into(&mut self, out: &mut [Vector2<f64>], what: &str) -> Result<(), CheckpointError> {
+        self.len(Some(out.len()), what)?;
+        for v in out.iter_mut() {
+            *v = Vector2::new(self.f64()?, self.f64()?);
+        }
+        Ok(())
+    }
+    /// Deviators into `out`.
+    pub fn deviators_into(&mut self, out: &mut [Deviator], what: &str) -> Result<(), CheckpointError> {
+        self.len(Some(out.len()), what)?;
+        for s in out.iter_mut() {
+            *s = Deviator { xx: self.f64()?, yy: self.f64()?, zz: self.f64()?, xy: self.f64()? };
+        }
+        Ok(())
+    }
+    /// Small integers into `out`, each converted by `conv`.
+    pub fn u32s_into<T>(
+        &mut self,
+        out: &mut [T],
+        what: &str,
+        conv: impl Fn(u32) -> Option<T>,
+    ) -> Result<(), CheckpointError> {
+        self.len(Some(out.len()), what)?;
+        for v in out.iter_mut() {
+            let x = u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes"));
+            *v = conv(x).ok_or_else(|| self.error(&format!("{what}: value {x} out of range")))?;
+        }
+        Ok(())
+    }
+    /// Fails unless everything was read.
+    pub fn finish(&self) -> Result<(), CheckpointError> {
+        if self.pos == self.buf.len() { Ok(()) } else { Err(self.error("trailing bytes after the state")) }
+    }
+}
+
+/// FNV-1a of `bytes`: ties a checkpoint to the case it was made for.
+pub fn fingerprint(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_truncation() {
+        let mut w = Writer::new();
+        w.f64(-0.0);
+        w.f64s(&[1.5, f64::MIN_POSITIVE]);
+        w.vec2s(&[Vector2::new(1.0, -2.0)]);
+        w.str("ok");
+        let bytes = w.bytes().to_vec();
+        let mut r = Reader::new("c", &bytes).unwrap();
+        assert_eq!(r.f64().unwrap().to_bits(), (-0.0f64).to_bits());
+        let mut a = [0.0; 2];
+        r.f64s_into(&mut a, "a").unwrap();
+        assert_eq!(a, [1.5, f64::MIN_POSITIVE]);
+        let mut v = [Vector2::zeros()];
+        r.vec2s_into(&mut v, "v").unwrap();
+        assert_eq!(v[0], Vector2::new(1.0, -2.0));
+        assert_eq!(r.str().unwrap(), "ok");
+        r.finish().unwrap();
+        for cut in [0, 7, 16, bytes.len() - 1] {
+            let res = Reader::new("c", &bytes[..cut]).and_then(|mut r| {
+                r.f64()?;
+                r.f64s("a")?;
+                Ok(())
+            });
+            if cut < bytes.len() - 20 {
+                assert!(res.is_err(), "cut at {cut}");
+            }
+        }
+        let mut r = Reader::new("c", &bytes).unwrap();
+        r.f64().unwrap();
+        let mut wrong = [0.0; 3];
+        assert!(r.f64s_into(&mut wrong, "a").unwrap_err().to_string().contains("2 entries"));
+    }
+}

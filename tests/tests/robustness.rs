@@ -1,0 +1,168 @@
+//! Crashes and restarts lose nothing: a run killed with SIGKILL and resumed gives the same
+//! bits as one never interrupted; an unstable run stops with exit 3, a diagnosis and its
+//! files; the thread count does not change the results.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ lives in the workspace").to_path_buf()
+}
+
+fn swarf_binary() -> PathBuf {
+    let status = Command::new(env!("CARGO"))
+        .current_dir(root())
+        .args(["build", "--quiet", "-p", "swarf", "--bin", "swarf"])
+        .status()
+        .expect("cargo runs");
+    assert!(status.success(), "cargo build of the swarf binary failed");
+    let exe = std::env::current_exe().expect("test executable path");
+    let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>/deps/test");
+    profile_dir.join(format!("swarf{}", std::env::consts::EXE_SUFFIX))
+}
+
+/// A small cut: 8 particles over the height, 0.1 mm.
+const SMALL: &[&str] = &[
+    "--set",
+    "workpiece.particles_over_height=8",
+    "--set",
+    "workpiece.length=0.6e-3",
+    "--set",
+    "cut.distance=0.1e-3",
+    "--set",
+    "output.frames=4",
+];
+
+fn fresh(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("swarf-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(exe: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new(exe).arg("run").args(SMALL).arg("--out").arg(out).args(extra).output().expect("the binary runs")
+}
+
+fn summary_without_timings(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")).unwrap();
+    let m = v.as_object_mut().unwrap();
+    for k in ["wall_seconds", "particle_steps_per_second", "threads"] {
+        m.remove(k);
+    }
+    v
+}
+
+fn frames(dir: &Path) -> Vec<PathBuf> {
+    let mut f: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "vtu"))
+        .collect();
+    f.sort();
+    f
+}
+
+#[test]
+fn killed_and_resumed_equals_uninterrupted() {
+    let exe = swarf_binary();
+    let (a, b) = (fresh("whole"), fresh("killed"));
+    let out = run(&exe, &a, &["--checkpoint-every", "0"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let rows_total = std::fs::read_to_string(a.join("forces.csv")).unwrap().lines().count();
+
+    // The same run, checkpointing often, killed once a checkpoint exists and part of the
+    // forces are written.
+    let mut child = Command::new(&exe)
+        .arg("run")
+        .args(SMALL)
+        .arg("--out")
+        .arg(&b)
+        .args(["--checkpoint-every", "0.05"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the binary starts");
+    let start = Instant::now();
+    let killed_at = loop {
+        let rows = std::fs::read_to_string(b.join("forces.csv")).map(|t| t.lines().count()).unwrap_or(0);
+        if b.join("checkpoint.bin").exists() && rows > rows_total / 3 {
+            child.kill().expect("SIGKILL");
+            break rows;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before it could be killed; make it longer");
+        }
+        assert!(start.elapsed() < Duration::from_secs(600), "no checkpoint after 10 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let _ = child.wait();
+    assert!(killed_at < rows_total, "killed after the end");
+    assert!(!b.join("summary.json").exists(), "the killed run had already finished");
+
+    let out = Command::new(&exe).arg("resume").arg(&b).output().expect("resume runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
+    let (fa, fb) = (frames(&a), frames(&b));
+    assert_eq!(fa.len(), fb.len());
+    for (x, y) in fa.iter().zip(&fb) {
+        assert!(std::fs::read(x).unwrap() == std::fs::read(y).unwrap(), "{} differs", y.display());
+    }
+    assert_eq!(std::fs::read(a.join("cut.pvd")).unwrap(), std::fs::read(b.join("cut.pvd")).unwrap());
+    assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
+    assert!(!b.join("checkpoint.bin").exists(), "a finished run leaves no checkpoint");
+    let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
+}
+
+#[test]
+fn resume_of_a_directory_without_checkpoint_is_a_clear_error() {
+    let exe = swarf_binary();
+    let d = fresh("nockpt");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("case.toml"));
+    // A checkpoint of garbage is refused, naming the file.
+    std::fs::write(d.join("case.toml"), swarf::case::Case::builtin_default().to_toml()).unwrap();
+    std::fs::write(d.join("checkpoint.bin"), b"not a checkpoint at all").unwrap();
+    let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("checkpoint.bin") && err.contains("not a usable checkpoint"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn an_unstable_run_stops_with_exit_3_and_keeps_its_files() {
+    let exe = swarf_binary();
+    let d = fresh("unstable");
+    let out = run(&exe, &d, &["--unsafe-time-step-factor", "10", "--checkpoint-every", "0"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("unstable at step") && err.contains("particle") && err.contains("t = "), "{err}");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    assert!(s["stopped"].as_str().is_some_and(|m| m.contains("unstable at step")), "{s}");
+    assert!(s["steps"].as_u64().is_some_and(|n| n > 0));
+    assert!(!frames(&d).is_empty(), "no frame left");
+    let pvd = std::fs::read_to_string(d.join("cut.pvd")).unwrap();
+    assert!(pvd.contains("</VTKFile>"), "the series is not valid: {pvd}");
+    // Every force row is complete.
+    for line in std::fs::read_to_string(d.join("forces.csv")).unwrap().lines().skip(1) {
+        assert_eq!(line.split(',').filter(|v| v.parse::<f64>().is_ok()).count(), 4, "{line}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn one_and_two_threads_write_the_same_forces() {
+    let exe = swarf_binary();
+    let (a, b) = (fresh("t1"), fresh("t2"));
+    for (d, n) in [(&a, "1"), (&b, "2")] {
+        let out = run(&exe, d, &["--threads", n, "--checkpoint-every", "0"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
+    assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
+    let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
+}
