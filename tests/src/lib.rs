@@ -9,7 +9,7 @@
 pub mod cloud;
 pub mod cutting;
 pub mod operators;
-pub mod plot;
+pub use swarf::plot;
 pub mod report;
 pub mod solid;
 pub mod thermal;

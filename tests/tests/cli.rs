@@ -53,7 +53,16 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         .output()
         .expect("the binary runs");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-    for f in ["case.toml", "forces.csv", "summary.json", "cut.pvd", "cut_000000.vtu"] {
+    for f in [
+        "case.toml",
+        "forces.csv",
+        "summary.json",
+        "cut.pvd",
+        "cut_000000.vtu",
+        "forces.png",
+        "temperature.png",
+        "plastic_strain.png",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let summary: serde_json::Value =
@@ -76,8 +85,15 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         "threads",
         "thermal_model",
         "friction",
+        "contact_length_mm",
+        "chip_height_mm",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    // The PNGs are real images: the PNG signature, and more than a header.
+    for f in ["forces.png", "temperature.png", "plastic_strain.png"] {
+        let bytes = std::fs::read(out.join(f)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 5000, "{f}: {} bytes", bytes.len());
     }
     assert!(summary["energy_imbalance_rel"].as_f64().unwrap().abs() < 0.02);
     let fc = summary["fc_mean_n_per_mm"].as_f64().unwrap();

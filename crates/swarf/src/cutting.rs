@@ -33,6 +33,13 @@ pub struct Summary {
     /// Chip thickness at the end: the largest distance from the rake face of a chip particle
     /// between t_u and 3 t_u up the face, plus Δx/2 [mm].
     pub chip_thickness_mm: f64,
+    /// Tool–chip contact length at the end: the farthest workpiece particle in contact
+    /// with the rake face, measured along it from the edge [mm].
+    pub contact_length_mm: f64,
+    /// Height of the chip at the end: the highest workpiece particle above the rake face's
+    /// lower end, measured along the face [mm]. A chip that curls away from the face has
+    /// contact_length_mm well below this.
+    pub chip_height_mm: f64,
     /// Largest temperature [K].
     pub max_temperature_k: f64,
     /// Largest plastic strain [–].
@@ -216,9 +223,24 @@ fn frame(series: &mut VtuSeries, solid: &Solid, contact: &ToolContact) -> std::i
     )
 }
 
-/// The rake-face probe of `cases.md` and the chip thickness, at the solver's current time:
-/// (chip-side mean T, tool-side mean T, chip thickness [m]).
-pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> (f64, f64, f64) {
+/// The rake-face probe of `cases.md` and the chip's shape, at the solver's current time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Probe {
+    /// Mean temperature of the chip particles in the probe [K].
+    pub chip_temperature: f64,
+    /// Mean temperature of the tool particles in the probe [K].
+    pub tool_temperature: f64,
+    /// Chip thickness [m].
+    pub chip_thickness: f64,
+    /// Contact length along the rake face [m].
+    pub contact_length: f64,
+    /// Chip height along the rake face [m].
+    pub chip_height: f64,
+}
+
+/// The rake-face probe of `cases.md`, the chip thickness, the contact length and the chip
+/// height at the solver's current time.
+pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> Probe {
     let dx = case.dx();
     let tu = case.workpiece.uncut_chip_thickness;
     let g = &contact.geometry;
@@ -228,8 +250,16 @@ pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> (f6
     let mean = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
     let mut chip = Vec::new();
     let mut thickness: f64 = 0.0;
+    let (mut contact_length, mut chip_height): (f64, f64) = (0.0, 0.0);
     for i in 0..solid.p.len() {
         let (s, d) = coords(solid.p.x[i]);
+        if d > 0.0 && d <= 3.0 * tu {
+            chip_height = chip_height.max(s);
+        }
+        // Particles in contact sit on the face or a little inside it.
+        if d > -dx && d <= dx && solid.p.f_ext[i] != Vector2::zeros() {
+            contact_length = contact_length.max(s);
+        }
         if (0.0..=tu).contains(&s) && d > 0.0 && d <= 2.0 * dx {
             chip.push(solid.p.temp[i]);
         }
@@ -246,7 +276,13 @@ pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> (f6
             }
         }
     }
-    (mean(&chip), mean(&tool), thickness)
+    Probe {
+        chip_temperature: mean(&chip),
+        tool_temperature: mean(&tool),
+        chip_thickness: thickness,
+        contact_length,
+        chip_height,
+    }
 }
 
 /// How a run is driven, beyond its case.
@@ -476,16 +512,18 @@ fn drive(
     }
     let _ = frame(&mut series, &solid, &contact);
     let wall = d.wall_before + start.elapsed().as_secs_f64();
-    let (t_chip, t_tool, chip) = rake_face_probe(case, &solid, &contact);
+    let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
     let a = th.audit;
     let summary = Summary {
         fc_mean_n_per_mm: d.fc_sum / d.n_avg.max(1) as f64,
         ft_mean_n_per_mm: d.ft_sum / d.n_avg.max(1) as f64,
         steady_window_mm: [steady_from * vc * 1e3, solid.time * vc * 1e3],
-        rake_face_temperature_chip_k: t_chip,
-        rake_face_temperature_tool_k: t_tool,
-        chip_thickness_mm: chip * 1e3,
+        rake_face_temperature_chip_k: probe.chip_temperature,
+        rake_face_temperature_tool_k: probe.tool_temperature,
+        chip_thickness_mm: probe.chip_thickness * 1e3,
+        contact_length_mm: probe.contact_length * 1e3,
+        chip_height_mm: probe.chip_height * 1e3,
         max_temperature_k: solid.p.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         max_plastic_strain: solid.p.eps_p.iter().cloned().fold(0.0, f64::max),
         energy_imbalance_rel: a.imbalance_rel(),
@@ -506,6 +544,10 @@ fn drive(
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary).expect("summary serialises");
     write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
+    // A plot that cannot be made is worth a warning, not the loss of the run.
+    if let Err(e) = crate::run_plots::plot_run(out) {
+        eprintln!("warning: plots not made: {e}");
+    }
     match stopped {
         Some(e) => Err(RunError::Solver(e, Box::new(summary))),
         None => {

@@ -9,6 +9,8 @@ pub mod checkpoint;
 pub mod cutting;
 pub mod material_point;
 pub mod particles;
+pub mod plot;
+pub mod run_plots;
 pub mod solid;
 pub mod thermal;
 pub mod tool;

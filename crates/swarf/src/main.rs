@@ -67,6 +67,11 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// (Re)make the PNG plots of a run from the files in its output directory.
+    Plot {
+        /// The output directory of a run (or of a sweep: its comparison.csv).
+        dir: PathBuf,
+    },
     /// List the shipped cases, or print one to start from.
     Cases {
         /// "default" or a shipped case name.
@@ -148,13 +153,66 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
     }
     print!("{table}");
     println!("comparison: {}", path.display());
+    match sweep_plot(out) {
+        Ok(p) => p.iter().for_each(|p| println!("chart: {}", p.display())),
+        Err(e) => eprintln!("warning: chart not made: {e}"),
+    }
     ExitCode::SUCCESS
+}
+
+/// The bar chart of a sweep's comparison.csv: mean forces and rake-face temperatures per
+/// variant.
+fn sweep_plot(out: &std::path::Path) -> Result<Vec<PathBuf>, String> {
+    let csv = out.join("comparison.csv");
+    let text = std::fs::read_to_string(&csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().ok_or_else(|| format!("{}: empty", csv.display()))?.split(',').collect();
+    let key = header.first().copied().unwrap_or("variant").to_string();
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let wanted = [
+        ("fc_mean_n_per_mm", "Fc [N/mm]"),
+        ("ft_mean_n_per_mm", "Ft [N/mm]"),
+        ("rake_face_temperature_chip_k", "rake face, chip [K]"),
+        ("rake_face_temperature_tool_k", "rake face, tool [K]"),
+    ];
+    let mut cats = Vec::new();
+    let mut forces: Vec<(String, Vec<f64>)> = wanted[..2].iter().map(|w| (w.1.to_string(), Vec::new())).collect();
+    let mut temps: Vec<(String, Vec<f64>)> = wanted[2..].iter().map(|w| (w.1.to_string(), Vec::new())).collect();
+    for line in lines {
+        let v: Vec<&str> = line.split(',').collect();
+        cats.push(format!("{key} = {}", v.first().copied().unwrap_or("?")));
+        for (k, (name, _)) in wanted.iter().enumerate() {
+            let x = col(name).and_then(|c| v.get(c)).and_then(|s| s.parse::<f64>().ok()).unwrap_or(f64::NAN);
+            if k < 2 { forces[k].1.push(x) } else { temps[k - 2].1.push(x) }
+        }
+    }
+    let path = out.join("comparison_temperatures.png");
+    let fp = out.join("comparison_forces.png");
+    swarf::plot::bars(&fp, "Mean forces over the steady window", &cats, "N/mm", &forces)
+        .map_err(|e| format!("{}: {e}", fp.display()))?;
+    swarf::plot::bars(&path, "Rake-face temperatures at the end", &cats, "K", &temps)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(vec![fp, path])
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Cases { name } => cases(name.as_deref()),
+        Command::Plot { dir } => {
+            let result =
+                if dir.join("comparison.csv").is_file() { sweep_plot(&dir) } else { swarf::run_plots::plot_run(&dir) };
+            match result {
+                Ok(files) => {
+                    files.iter().for_each(|f| println!("{}", f.display()));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Sweep { case, vary, sets, out, threads: n } => {
             if let Err(code) = threads(n) {
                 return code;

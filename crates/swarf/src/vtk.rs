@@ -84,6 +84,47 @@ pub fn vtu_string(x: &[[f64; 2]], fields: &[Field]) -> String {
     s
 }
 
+/// The points and scalar fields of a `.vtu` file written by [`vtu_string`]:
+/// (points (x, y), [(name, values)]); vector fields are skipped. Errors name what is
+/// missing.
+pub fn read_vtu(text: &str) -> Result<(Vec<[f64; 2]>, Vec<(String, Vec<f64>)>), String> {
+    let decode = |b64: &str| -> Result<Vec<u8>, String> {
+        let bytes = STANDARD.decode(b64.trim()).map_err(|e| format!("bad base64: {e}"))?;
+        if bytes.len() < 4 {
+            return Err("a data array without its byte count".into());
+        }
+        let n = u32::from_le_bytes(bytes[..4].try_into().expect("4 bytes")) as usize;
+        bytes.get(4..4 + n).map(<[u8]>::to_vec).ok_or_else(|| "a data array shorter than its byte count".to_string())
+    };
+    let as_f64 =
+        |b: &[u8]| -> Vec<f64> { b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8"))).collect() };
+    let as_i32 = |b: &[u8]| -> Vec<f64> {
+        b.chunks_exact(4).map(|c| i32::from_le_bytes(c.try_into().expect("4")) as f64).collect()
+    };
+    let mut fields = Vec::new();
+    let mut points = None;
+    let mut rest = text;
+    while let Some(start) = rest.find("<DataArray ") {
+        let tag_end = rest[start..].find('>').ok_or("an unclosed DataArray tag")? + start;
+        let tag = &rest[start..tag_end];
+        let body_end = rest[tag_end..].find("</DataArray>").ok_or("a DataArray without its end")? + tag_end;
+        let body = &rest[tag_end + 1..body_end];
+        let attr = |a: &str| tag.split(&format!("{a}=\"")).nth(1).and_then(|s| s.split('"').next());
+        let comps = attr("NumberOfComponents").unwrap_or("1");
+        match (attr("Name"), attr("type"), comps) {
+            (None, Some("Float64"), "3") => {
+                let v = as_f64(&decode(body)?);
+                points = Some(v.chunks_exact(3).map(|c| [c[0], c[1]]).collect::<Vec<_>>());
+            }
+            (Some(name), Some("Float64"), "1") => fields.push((name.to_string(), as_f64(&decode(body)?))),
+            (Some(name), Some("Int32"), "1") => fields.push((name.to_string(), as_i32(&decode(body)?))),
+            _ => {}
+        }
+        rest = &rest[body_end..];
+    }
+    Ok((points.ok_or("no points")?, fields))
+}
+
 /// Writes `text` to `path` atomically: a temporary file beside it, fsync, rename.
 pub fn write_atomic(path: &Path, text: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension(format!("{}.tmp", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
@@ -164,5 +205,8 @@ mod tests {
         assert_eq!(u32::from_le_bytes(bytes[..4].try_into().unwrap()), 24);
         let v: Vec<f64> = bytes[4..].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
         assert_eq!(v, t);
+        let (pts, fields) = read_vtu(&s).unwrap();
+        assert_eq!(pts, x);
+        assert_eq!(fields, vec![("temperature".to_string(), t.to_vec()), ("body".to_string(), vec![0.0, 0.0, 1.0])]);
     }
 }

@@ -1,6 +1,8 @@
 //! PNG plots with plotters' bitmap backend and a bundled font (no system font library).
+//! Every plot is drawn into a temporary file and renamed into place, so a reader never
+//! sees half a PNG.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::prelude::*;
@@ -11,7 +13,7 @@ static FONT: Once = Once::new();
 /// Registers the bundled DejaVu Sans as "sans-serif" (once per process).
 pub fn ensure_font() {
     FONT.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+        let bytes: &'static [u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
         // The bytes are a valid TrueType font shipped with the source; failure is a bug.
         register_font("sans-serif", FontStyle::Normal, bytes).unwrap_or_else(|_| panic!("bundled font is invalid"));
     });
@@ -30,8 +32,26 @@ pub struct Series {
 
 type PlotResult = Result<(), Box<dyn std::error::Error>>;
 
+/// "name.tmp.png" beside "name.png" (the backend picks the format by extension).
+fn tmp_path(path: &Path) -> PathBuf {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("plot");
+    path.with_file_name(format!("{stem}.tmp.png"))
+}
+
+/// Draws with `draw` into a temporary file, then renames it to `path`.
+fn atomic(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> PlotResult {
+    let tmp = tmp_path(path);
+    draw(&tmp)?;
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
 /// A log–log plot of `series` with first- and second-order reference slopes.
 pub fn loglog(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> PlotResult {
+    atomic(path, |tmp| loglog_to(tmp, title, xlabel, ylabel, series))
+}
+
+fn loglog_to(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> PlotResult {
     ensure_font();
     let positive = |v: &&f64| **v > 0.0 && v.is_finite();
     let xs: Vec<f64> = series.iter().flat_map(|s| s.x.iter()).filter(positive).copied().collect();
@@ -88,6 +108,10 @@ pub fn loglog(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Se
 
 /// A plot of `series` on linear axes.
 pub fn lines(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> PlotResult {
+    atomic(path, |tmp| lines_to(tmp, title, xlabel, ylabel, series))
+}
+
+fn lines_to(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> PlotResult {
     ensure_font();
     let finite = |v: &&f64| v.is_finite();
     let xs: Vec<f64> = series.iter().flat_map(|s| s.x.iter()).filter(finite).copied().collect();
@@ -154,6 +178,10 @@ fn ramp(t: f64) -> RGBColor {
 
 /// A map of `value` on particles at `x` (squares of side `dx`), with a colour bar.
 pub fn particle_map(path: &Path, title: &str, x: &[[f64; 2]], value: &[f64], dx: f64, unit: &str) -> PlotResult {
+    atomic(path, |tmp| particle_map_to(tmp, title, x, value, dx, unit))
+}
+
+fn particle_map_to(path: &Path, title: &str, x: &[[f64; 2]], value: &[f64], dx: f64, unit: &str) -> PlotResult {
     ensure_font();
     if x.is_empty() {
         return Err("no particles".into());
@@ -196,6 +224,73 @@ pub fn particle_map(path: &Path, title: &str, x: &[[f64; 2]], value: &[f64], dx:
         let (a, b) = (v0 + span * k as f64 / 100.0, v0 + span * (k + 1) as f64 / 100.0);
         Rectangle::new([(0.0, a), (1.0, b)], ramp((k as f64 + 0.5) / 100.0).filled())
     }))?;
+    root.present()?;
+    Ok(())
+}
+
+/// A grouped bar chart: one group of bars per category, one bar per series (`series[k].1`
+/// holds a value per category).
+pub fn bars(
+    path: &Path,
+    title: &str,
+    categories: &[String],
+    ylabel: &str,
+    series: &[(String, Vec<f64>)],
+) -> PlotResult {
+    atomic(path, |tmp| bars_to(tmp, title, categories, ylabel, series))
+}
+
+fn bars_to(path: &Path, title: &str, categories: &[String], ylabel: &str, series: &[(String, Vec<f64>)]) -> PlotResult {
+    ensure_font();
+    if categories.is_empty() || series.is_empty() {
+        return Err("nothing to plot".into());
+    }
+    let top = series.iter().flat_map(|s| s.1.iter()).filter(|v| v.is_finite()).fold(0.0f64, |a, &b| a.max(b));
+    let top = if top > 0.0 { top * 1.15 } else { 1.0 };
+    let nc = categories.len();
+    let root = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..nc as f64, 0.0..top)?;
+    let cats = categories.to_vec();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(nc * 2 + 1)
+        .x_label_formatter(&move |v| {
+            let k = v.floor() as usize;
+            if (v - k as f64 - 0.5).abs() < 1e-6 && k < cats.len() { cats[k].clone() } else { String::new() }
+        })
+        .y_desc(ylabel)
+        .label_style(("sans-serif", 16))
+        .draw()?;
+    let ns = series.len() as f64;
+    let width = 0.8 / ns;
+    for (k, (label, values)) in series.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(c, &v)| {
+                let x0 = c as f64 + 0.1 + width * k as f64;
+                Rectangle::new([(x0, 0.0), (x0 + 0.9 * width, v)], color.filled())
+            }))?
+            .label(label.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], color.filled()));
+        chart.draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(c, &v)| {
+            let x = c as f64 + 0.1 + width * (k as f64 + 0.45);
+            Text::new(format!("{v:.0}"), (x - 0.03, v + 0.02 * top), ("sans-serif", 13).into_font())
+        }))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
     root.present()?;
     Ok(())
 }
