@@ -84,10 +84,13 @@ pub fn vtu_string(x: &[[f64; 2]], fields: &[Field]) -> String {
     s
 }
 
+/// Named per-particle values: (name, one value per particle).
+pub type NamedFields = Vec<(String, Vec<f64>)>;
+
 /// The points and scalar fields of a `.vtu` file written by [`vtu_string`]:
 /// (points (x, y), [(name, values)]); vector fields are skipped. Errors name what is
 /// missing.
-pub fn read_vtu(text: &str) -> Result<(Vec<[f64; 2]>, Vec<(String, Vec<f64>)>), String> {
+pub fn read_vtu(text: &str) -> Result<(Vec<[f64; 2]>, NamedFields), String> {
     let decode = |b64: &str| -> Result<Vec<u8>, String> {
         let bytes = STANDARD.decode(b64.trim()).map_err(|e| format!("bad base64: {e}"))?;
         if bytes.len() < 4 {
