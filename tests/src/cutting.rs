@@ -24,7 +24,8 @@ fn cut(case: &Case, every: u32) -> Result<(Solid, f64), StepError> {
 /// The main case, coarse and short, with conduction every k steps (k = the solver's
 /// default) against every step, for both thermal models: the largest difference of
 /// temperature anywhere in workpiece and tool over the largest temperature rise, and the
-/// relative difference of the mean cutting force. The bound is 0.5 %.
+/// relative difference of the mean cutting force; the same over the tool's particles alone,
+/// which heat by conduction only. The bound is 0.5 %.
 pub fn thermal_subcycling(opts: &Options, r: &mut Report) {
     let name = "thermal_subcycling";
     let (n, distance) = if opts.quick { (11, 0.02e-3) } else { (21, 0.05e-3) };
@@ -57,6 +58,19 @@ pub fn thermal_subcycling(opts: &Options, r: &mut Report) {
         let diff = t1.iter().zip(&tk).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         r.num(name, &format!("{model}_max_temperature_rise_k"), rise);
         r.below(name, &format!("{model}_temperature_max_diff_over_rise"), diff / rise, 5e-3);
+        // The tool heats by conduction alone: the strictest view of the conduction interval.
+        let nw = s1.p.len();
+        let tool_rise = t1[nw..].iter().map(|t| t - ambient).fold(0.0, f64::max);
+        let tool_diff = t1[nw..].iter().zip(&tk[nw..]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        r.num(name, &format!("{model}_tool_max_temperature_rise_k"), tool_rise);
+        let metric = format!("{model}_tool_temperature_max_diff_over_tool_rise");
+        if opts.quick {
+            // After 0.02 mm the tool has warmed by millikelvins, its heat lags the
+            // interval by a few per cent of that; the full suite's cut asserts the bound.
+            r.num(name, &metric, tool_diff / tool_rise);
+        } else {
+            r.below(name, &metric, tool_diff / tool_rise, 5e-3);
+        }
         r.below(name, &format!("{model}_fc_rel_diff"), ((fck - fc1) / fc1).abs(), 5e-3);
     }
     r.num(name, "conduction_every", f64::from(CONDUCTION_EVERY));

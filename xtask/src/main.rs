@@ -66,11 +66,24 @@ fn bench(root: &Path, rest: &[String]) -> ExitCode {
     cmd.current_dir(root).args(["bench", "--benches", "-p", "swarf-kernel", "-p", "swarf-ops", "-p", "swarf", "--"]);
     if quick {
         cmd.args(["--warm-up-time", "1", "--measurement-time", "2", "--sample-size", "10"]);
+        // The cutting benchmark (not criterion) reads this.
+        cmd.env("SWARF_BENCH_QUICK", "1");
     }
+    let cutting = root.join("target/bench/cutting.json");
+    let _ = std::fs::remove_file(&cutting);
     if let Err(code) = status_code(cmd.status(), "cargo bench") {
         return code;
     }
-    let report = collect_criterion(&root.join("target/criterion"));
+    let mut report = collect_criterion(&root.join("target/criterion"));
+    // The cutting cases, written by crates/swarf/benches/cutting.rs.
+    match std::fs::read_to_string(&cutting).ok().and_then(|t| serde_json::from_str::<Value>(&t).ok()) {
+        Some(Value::Object(c)) => {
+            if let (Some(Value::Object(src)), Some(dst)) = (c.get("cases"), report["cases"].as_object_mut()) {
+                dst.extend(src.clone());
+            }
+        }
+        _ => eprintln!("xtask: warning: {} missing or unreadable; no cutting cases", cutting.display()),
+    }
     let dir = root.join("target/bench");
     let path = dir.join("report.json");
     let text = serde_json::to_string_pretty(&report).expect("report serialises");
@@ -125,7 +138,14 @@ fn print_table(report: &Value) {
     println!("{:<48} {:>14} {:>22}", "benchmark", "mean [ms]", "elements/s");
     if let Some(cases) = report["cases"].as_object() {
         for (name, m) in cases {
-            let mean = m["mean_seconds"].as_f64().unwrap_or(f64::NAN) * 1e3;
+            let Some(mean) = m["mean_seconds"].as_f64().map(|s| s * 1e3) else {
+                // A case with its own metrics (the cutting benchmarks).
+                println!("{name}");
+                for (k, v) in m.as_object().into_iter().flatten() {
+                    println!("  {k:<46} {}", v.as_f64().map_or(v.to_string(), |x| format!("{x:.4e}")));
+                }
+                continue;
+            };
             let rate = m["elements_per_second"].as_f64().map(|r| format!("{r:.3e}")).unwrap_or_default();
             println!("{name:<48} {mean:>14.3} {rate:>22}");
         }

@@ -131,6 +131,56 @@ impl Energies {
     }
 }
 
+/// Wall time spent per phase of the step since the solver was made [s]: where the time
+/// goes (`docs/performance.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Predictor (positions, velocities, densities, stresses, temperatures at the half step).
+    pub predict: f64,
+    /// Neighbour search and per-pair kernel geometry.
+    pub neighbours: f64,
+    /// External forces (tool contact and friction).
+    pub contact: f64,
+    /// Velocity gradient, continuity, stress rate, XSPH, artificial stress per particle.
+    pub kinematics: f64,
+    /// Momentum (stress divergence, artificial viscosity and stress).
+    pub momentum: f64,
+    /// Heat equation: surface detection, conduction, boundary fluxes, sources.
+    pub thermal: f64,
+    /// Corrector, radial return and clamps.
+    pub integrate: f64,
+    /// Energies and the watchdog.
+    pub diagnostics: f64,
+}
+
+impl PhaseTimes {
+    /// The phases as (name, seconds).
+    pub fn named(&self) -> [(&'static str, f64); 8] {
+        [
+            ("predict", self.predict),
+            ("neighbours", self.neighbours),
+            ("contact", self.contact),
+            ("kinematics", self.kinematics),
+            ("momentum", self.momentum),
+            ("thermal", self.thermal),
+            ("integrate", self.integrate),
+            ("diagnostics", self.diagnostics),
+        ]
+    }
+    /// The sum of all phases [s].
+    pub fn total(&self) -> f64 {
+        self.named().iter().map(|p| p.1).sum()
+    }
+}
+
+/// Adds the time since `*t` to `acc` and restarts the clock.
+#[inline]
+fn lap(t: &mut std::time::Instant, acc: &mut f64) {
+    let now = std::time::Instant::now();
+    *acc += (now - *t).as_secs_f64();
+    *t = now;
+}
+
 /// What went wrong in a step.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -237,6 +287,7 @@ pub struct Solid {
     pub thermal: Option<crate::thermal::Thermal>,
     thermal_flows: (f64, f64),
     conduction_every: u64,
+    times: PhaseTimes,
     kernel: CubicSpline<2>,
     search: NeighbourSearch<2>,
     nl: NeighbourList<2>,
@@ -290,8 +341,9 @@ impl Solid {
             thermal: None,
             thermal_flows: (0.0, 0.0),
             conduction_every: 1,
+            times: PhaseTimes::default(),
         };
-        s.rates(&mut NoForces, 0.0);
+        s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now());
         s.measure_energies();
         s.energy.initial_total = s.energy.total();
         s
@@ -436,6 +488,11 @@ impl Solid {
         Ok(())
     }
 
+    /// Wall time per phase of every step so far.
+    pub fn phase_times(&self) -> PhaseTimes {
+        self.times
+    }
+
     /// The conduction interval in steps (1 without a thermal model).
     pub fn conduction_every(&self) -> u64 {
         self.conduction_every
@@ -473,22 +530,28 @@ impl Solid {
     /// One step with the external forces of `ext`.
     pub fn step_with(&mut self, ext: &mut dyn ExternalForces) -> Result<StepInfo, StepError> {
         let dt = self.dt;
+        let mut clock = std::time::Instant::now();
         // 1. Predict the half step with the rates of the last step.
         self.predict(0.5 * dt);
+        lap(&mut clock, &mut self.times.predict);
         // 2–3. Neighbours, external forces and rates at the half step.
-        let rebuilt = self.rates(ext, self.time + 0.5 * dt);
+        let rebuilt = self.rates(ext, self.time + 0.5 * dt, &mut clock);
         // 4. Correct from the start-of-step state (temperatures with the heat sources the
         //    rates saw), return to the yield surface, clamp.
         self.correct(dt);
         if let Some(th) = self.thermal.as_mut() {
             th.correct(&mut self.p, &self.vol, dt, self.thermal_flows);
         }
-        self.plastic_update(dt)?;
+        let plastic = self.plastic_update(dt);
         self.apply_clamps();
+        lap(&mut clock, &mut self.times.integrate);
+        plastic?;
         self.step += 1;
         self.time += dt;
         self.accumulate_energies(dt);
-        self.watchdog()?;
+        let watch = self.watchdog();
+        lap(&mut clock, &mut self.times.diagnostics);
+        watch?;
         Ok(StepInfo { step: self.step, time: self.time, dt, rebuilt })
     }
 
@@ -517,20 +580,25 @@ impl Solid {
 
     /// Neighbours at the half-step positions, then both passes. Returns whether the
     /// neighbour candidates were rebuilt.
-    fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64) -> bool {
+    fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64, clock: &mut std::time::Instant) -> bool {
         let rebuilt = self.search.update(&self.xh, &self.kernel, Par::Rayon, &mut self.nl);
         let (mass, rhoh) = (&self.p.mass, &self.rhoh);
         self.vol.par_iter_mut().enumerate().for_each(|(i, v)| *v = mass[i] / rhoh[i]);
         if self.params.corrected_velocity_gradient {
             self.rl.compute(&self.vol, &self.nl, Par::Rayon);
         }
+        lap(clock, &mut self.times.neighbours);
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
+        lap(clock, &mut self.times.contact);
         self.kinematics_pass();
+        lap(clock, &mut self.times.kinematics);
         self.momentum_pass();
+        lap(clock, &mut self.times.momentum);
         if let Some(th) = self.thermal.as_mut() {
             let refresh = self.step % self.conduction_every == 0;
             self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, t, refresh);
         }
+        lap(clock, &mut self.times.thermal);
         rebuilt
     }
 
@@ -686,12 +754,13 @@ impl Solid {
 
     fn apply_clamps(&mut self) {
         let p = &mut self.p;
-        for i in 0..p.len() {
-            if p.flags[i] & flags::CLAMPED != 0 {
-                p.x[i] = p.x0[i];
-                p.v[i] = Vector2::zeros();
+        let (x0, fl) = (&p.x0, &p.flags);
+        (&mut p.x[..], &mut p.v[..]).into_par_iter().enumerate().with_min_len(4096).for_each(|(i, (x, v))| {
+            if fl[i] & flags::CLAMPED != 0 {
+                *x = x0[i];
+                *v = Vector2::zeros();
             }
-        }
+        });
     }
 
     fn measure_energies(&mut self) {
@@ -710,22 +779,27 @@ impl Solid {
     }
 
     fn accumulate_energies(&mut self, dt: f64) {
+        let el = self.material.elastic;
+        let (g, k) = (el.shear_modulus(), el.bulk_modulus());
         let p = &self.p;
-        let mut viscous = 0.0;
-        let mut plastic = 0.0;
-        let mut external = 0.0;
-        let mut art = 0.0;
+        // One serial pass (a fixed summation order, whatever the thread count).
+        let (mut viscous, mut plastic, mut external, mut art, mut kinetic, mut elastic) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         for i in 0..p.len() {
             viscous += self.mom[i].av_power;
             art += self.mom[i].as_power;
             plastic += self.plastic_power[i] * p.mass[i];
             external += p.f_ext[i].dot(&self.vh[i]);
+            kinetic += 0.5 * p.mass[i] * p.v[i].norm_squared();
+            let pr = el.pressure(p.rho[i]);
+            elastic += p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k));
         }
         self.energy.viscous += viscous * dt;
         self.energy.plastic_work += plastic * dt;
         self.energy.external_work += external * dt;
         self.energy.artificial_stress_work += art * dt;
-        self.measure_energies();
+        self.energy.kinetic = kinetic;
+        self.energy.elastic = elastic;
     }
 
     fn watchdog(&self) -> Result<(), StepError> {
@@ -733,8 +807,8 @@ impl Solid {
         let prm = &self.params;
         let rho0 = self.material.elastic.density;
         let (lo, hi) = (prm.density_bounds.0 * rho0, prm.density_bounds.1 * rho0);
-        for i in 0..p.len() {
-            let reason = if !(p.x[i].iter().all(|c| c.is_finite()) && p.v[i].iter().all(|c| c.is_finite())) {
+        let reason = |i: usize| -> Option<String> {
+            if !(p.x[i].iter().all(|c| c.is_finite()) && p.v[i].iter().all(|c| c.is_finite())) {
                 Some(format!("has a non-finite position {:?} or velocity {:?}", p.x[i].as_slice(), p.v[i].as_slice()))
             } else if !(p.rho[i].is_finite() && p.s[i].is_finite()) {
                 Some(format!("has a non-finite density {} or stress {:?}", p.rho[i], p.s[i]))
@@ -744,12 +818,24 @@ impl Solid {
                 Some(format!("left the domain at {:?}", p.x[i].as_slice()))
             } else {
                 None
-            };
-            if let Some(reason) = reason {
-                return Err(StepError::Unstable { step: self.step, time: self.time, particle: p.id[i], reason });
             }
+        };
+        // The first bad particle by index, whatever the thread count.
+        let bad = |i: &usize| {
+            let (x, v, rho) = (p.x[*i], p.v[*i], p.rho[*i]);
+            !(x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite() && rho.is_finite())
+                || !p.s[*i].is_finite()
+                || rho < lo
+                || rho > hi
+                || (0..2).any(|c| x[c] < prm.domain_min[c] || x[c] > prm.domain_max[c])
+        };
+        match (0..p.len()).into_par_iter().with_min_len(4096).find_first(bad) {
+            Some(i) => {
+                let reason = reason(i).unwrap_or_else(|| "failed the watchdog".into());
+                Err(StepError::Unstable { step: self.step, time: self.time, particle: p.id[i], reason })
+            }
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// Writes the current state as one frame of `series`: velocity, density, pressure,

@@ -4,10 +4,9 @@
 //! thermal model, and the energy audit of `thermal.md`.
 
 use nalgebra::Vector2;
+use rayon::prelude::*;
 use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par};
-use swarf_thermal::{
-    Conduction, Convection, Dirichlet, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel, add_surface_loss,
-};
+use swarf_thermal::{Conduction, Convection, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel, add_surface_loss};
 
 use crate::particles::{Particles, flags};
 
@@ -56,7 +55,7 @@ impl ThermalSetup {
 /// The conduction interval k of [`ThermalSetup::standard`], in mechanical steps. The
 /// thermal step limit is about 10³ mechanical steps in the cases of `cases.md`; the
 /// verification suite (`thermal_subcycling`) measures what k changes in a short cut.
-pub const CONDUCTION_EVERY: u32 = 10;
+pub const CONDUCTION_EVERY: u32 = 20;
 
 /// A rigid, heat-conducting body moving at constant velocity (the tool): particles that
 /// carry temperature only.
@@ -265,15 +264,13 @@ impl Thermal {
 
     /// Predicts the half-step temperatures.
     pub(crate) fn predict(&mut self, p: &Particles, half: f64) {
-        for i in 0..p.len() {
-            self.t_half[i] = p.temp[i] + half * self.rate[i];
-        }
-        if let Some(t) = &self.tool {
-            let n = self.n_work;
-            for (k, &tt) in t.temp.iter().enumerate() {
-                self.t_half[n + k] = tt + half * self.rate[n + k];
-            }
-        }
+        let n = self.n_work;
+        let tool = self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]);
+        let rate = &self.rate;
+        self.t_half.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, th)| {
+            let t = if i < n { p.temp[i] } else { tool[i - n] };
+            *th = t + half * rate[i];
+        });
     }
 
     /// dT/dt at the half step (time `t`) from the half-step positions `xh`, volumes `vol`,
@@ -293,10 +290,13 @@ impl Thermal {
         refresh: bool,
     ) -> (f64, f64) {
         let n = self.n_work;
-        for i in 0..n {
-            self.vol[i] = vol[i];
-            self.rho_cp[i] = rho[i] * self.specific_heat;
-        }
+        let cp = self.specific_heat;
+        (&mut self.vol[..n], &mut self.rho_cp[..n]).into_par_iter().enumerate().with_min_len(4096).for_each(
+            |(i, (v, rc))| {
+                *v = vol[i];
+                *rc = rho[i] * cp;
+            },
+        );
         if refresh {
             self.refresh_conduction(p, xh, nl, t);
         }
@@ -308,15 +308,17 @@ impl Thermal {
                 held -= self.vol[i] * self.cond_rate[i];
             }
         }
-        for i in 0..self.rate.len() {
-            let source = if i < n { p.q_plastic[i] + p.q_fric[i] } else { 0.0 };
-            // Heat generated inside a held particle leaves through the Dirichlet layer.
+        // Heat generated inside a held particle leaves through the Dirichlet layer.
+        for i in 0..n {
             if self.held[i] {
-                held += self.vol[i] * source;
+                held += self.vol[i] * (p.q_plastic[i] + p.q_fric[i]);
             }
-            self.rate[i] = (self.cond_rate[i] + source) / self.rho_cp[i] + self.loss_rate[i];
         }
-        Dirichlet::hold_rate(&self.held, &mut self.rate);
+        let (cond, rho_cp, loss, hold) = (&self.cond_rate, &self.rho_cp, &self.loss_rate, &self.held);
+        self.rate.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, r)| {
+            let source = if i < n { p.q_plastic[i] + p.q_fric[i] } else { 0.0 };
+            *r = if hold[i] { 0.0 } else { (cond[i] + source) / rho_cp[i] + loss[i] };
+        });
         (self.loss_power, held)
     }
 
@@ -427,17 +429,16 @@ impl Thermal {
 
     /// Advances the temperatures by `dt` and the audit by the step's flows.
     pub(crate) fn correct(&mut self, p: &mut Particles, vol: &[f64], dt: f64, flows: (f64, f64)) {
-        let mut plastic = 0.0;
-        let mut friction = 0.0;
+        let (mut plastic, mut friction) = (0.0, 0.0);
         for i in 0..p.len() {
-            p.temp[i] += dt * self.rate[i];
             plastic += vol[i] * p.q_plastic[i];
             friction += vol[i] * p.q_fric[i];
         }
+        let rate = &self.rate;
+        p.temp.par_iter_mut().zip(&rate[..self.n_work]).with_min_len(4096).for_each(|(t, r)| *t += dt * r);
         if let Some(t) = self.tool.as_mut() {
-            let n = self.n_work;
-            for (k, tt) in t.temp.iter_mut().enumerate() {
-                *tt += dt * self.rate[n + k];
+            for (tt, r) in t.temp.iter_mut().zip(&rate[self.n_work..]) {
+                *tt += dt * r;
             }
         }
         self.audit.plastic_heat += plastic * dt;

@@ -1,0 +1,141 @@
+//! The cutting benchmarks of `docs/performance.md`, written to `target/bench/cutting.json`
+//! (merged into `target/bench/report.json` by `cargo xtask bench`):
+//!
+//! - `cutting_step_full`: the main case at 41 particles over the height with the enhanced
+//!   model, warmed up until the chip forms, then timed over 1000 steps on all threads, on
+//!   one thread, and with the reference model from the same state; memory per particle;
+//!   the projected wall time of the whole 2 mm cut; the time per phase.
+//! - `cutting_step_scaling`: the rate at 21, 41 and 81 particles over the height.
+//!
+//! `-- --quick` (or SWARF_BENCH_QUICK=1, as `cargo xtask bench --quick` sets) warms up less
+//! and times fewer steps.
+
+use std::time::Instant;
+
+use serde_json::{Map, Value, json};
+use swarf::case::{Case, ModelName};
+use swarf::checkpoint::{Reader, Writer};
+use swarf::cutting::build;
+use swarf::{PhaseTimes, Solid};
+
+fn main_case(n: usize, model: ModelName) -> Case {
+    let mut c = Case::ti6al4v_318(n);
+    c.thermal.model = model;
+    c
+}
+
+/// Times `steps` steps; returns particle-steps per second and the phase times spent.
+fn time_steps(solid: &mut Solid, contact: &mut swarf::tool::ToolContact, steps: usize) -> (f64, PhaseTimes) {
+    let before = solid.phase_times();
+    let t = Instant::now();
+    for _ in 0..steps {
+        solid.step_with(contact).expect("a stable benchmark run");
+    }
+    let wall = t.elapsed().as_secs_f64();
+    let after = solid.phase_times();
+    let diff = PhaseTimes {
+        predict: after.predict - before.predict,
+        neighbours: after.neighbours - before.neighbours,
+        contact: after.contact - before.contact,
+        kinematics: after.kinematics - before.kinematics,
+        momentum: after.momentum - before.momentum,
+        thermal: after.thermal - before.thermal,
+        integrate: after.integrate - before.integrate,
+        diagnostics: after.diagnostics - before.diagnostics,
+    };
+    (steps as f64 * solid.p.len() as f64 / wall, diff)
+}
+
+/// Resident memory of this process [bytes], from /proc (0 where there is none).
+fn resident_bytes() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmRSS:")).map(str::to_string))
+        .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse::<f64>().ok()))
+        .map_or(0.0, |kb| kb * 1024.0)
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick") || std::env::var_os("SWARF_BENCH_QUICK").is_some();
+    // Criterion-style arguments (`--bench`) are accepted and ignored.
+    let (warm_cut, steps) = if quick { (0.005e-3, 200) } else { (0.025e-3, 1000) };
+    let threads = rayon::current_num_threads();
+    let mut cases = Map::new();
+
+    // cutting_step_full.
+    let case = main_case(41, ModelName::Enhanced);
+    let (mut solid, mut contact) = build(&case);
+    let t_warm = warm_cut / case.tool.speed;
+    let t0 = Instant::now();
+    while solid.time < t_warm {
+        solid.step_with(&mut contact).expect("a stable warm-up");
+    }
+    eprintln!(
+        "warm-up: {} steps to {:.3} mm of cut in {:.0} s",
+        solid.step,
+        warm_cut * 1e3,
+        t0.elapsed().as_secs_f64()
+    );
+    let rss = resident_bytes();
+    let mut state = Writer::new();
+    solid.save_state(&mut state);
+    let (rate, phases) = time_steps(&mut solid, &mut contact, steps);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+    let (rate_1, _) = one.install(|| time_steps(&mut solid, &mut contact, steps));
+    let (mut reference, mut ref_contact) = build(&main_case(41, ModelName::Reference));
+    let mut r = Reader::new("state", state.bytes()).expect("our own state");
+    reference.restore_state(&mut r).expect("the same case");
+    let (rate_ref, phases_ref) = time_steps(&mut reference, &mut ref_contact, steps);
+    let n = solid.p.len() as f64;
+    let full_steps = case.cut.distance / case.tool.speed / solid.dt;
+    let mut m = Map::new();
+    m.insert("particles".into(), json!(n));
+    m.insert("threads".into(), json!(threads));
+    m.insert("timed_steps".into(), json!(steps));
+    m.insert("warm_up_cut_mm".into(), json!(warm_cut * 1e3));
+    m.insert("particle_steps_per_second".into(), json!(rate));
+    m.insert("particle_steps_per_second_1_thread".into(), json!(rate_1));
+    m.insert("speed_up".into(), json!(rate / rate_1));
+    m.insert("reference_model_particle_steps_per_second".into(), json!(rate_ref));
+    m.insert("enhanced_cost_over_reference".into(), json!(rate_ref / rate));
+    m.insert("bytes_per_particle".into(), json!(rss / n));
+    m.insert("full_cut_steps".into(), json!(full_steps));
+    m.insert("projected_full_cut_hours".into(), json!(full_steps * n / rate / 3600.0));
+    let total = phases.total();
+    for (name, t) in phases.named() {
+        m.insert(format!("phase_{name}_fraction"), json!(t / total));
+    }
+    let total_ref = phases_ref.total();
+    m.insert("reference_phase_thermal_fraction".into(), json!(phases_ref.thermal / total_ref));
+    cases.insert("cutting_step_full".into(), Value::Object(m));
+
+    // cutting_step_scaling: early in the cut (a short warm-up), the same number of steps.
+    let mut m = Map::new();
+    let mut rates = Vec::new();
+    for n in [21usize, 41, 81] {
+        let (mut s, mut c) = build(&main_case(n, ModelName::Enhanced));
+        for _ in 0..steps / 2 {
+            s.step_with(&mut c).expect("a stable warm-up");
+        }
+        let (rate, _) = time_steps(&mut s, &mut c, steps / 2);
+        m.insert(format!("particle_steps_per_second_n{n}"), json!(rate));
+        m.insert(format!("particles_n{n}"), json!(s.p.len()));
+        rates.push(rate);
+    }
+    m.insert("rate_drop_21_to_81".into(), json!(1.0 - rates[2] / rates[0]));
+    cases.insert("cutting_step_scaling".into(), Value::Object(m));
+
+    let report = json!({ "cases": cases });
+    for (case, metrics) in report["cases"].as_object().expect("an object") {
+        println!("{case}");
+        for (k, v) in metrics.as_object().expect("an object") {
+            println!("  {k:<44} {}", v.as_f64().map_or(v.to_string(), |x| format!("{x:.4e}")));
+        }
+    }
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/bench");
+    let path = dir.join("cutting.json");
+    std::fs::create_dir_all(&dir)
+        .and_then(|()| std::fs::write(&path, serde_json::to_string_pretty(&report).expect("json")))
+        .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+    println!("written: {}", path.display());
+}
