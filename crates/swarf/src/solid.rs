@@ -823,8 +823,8 @@ impl Solid {
         // The first bad particle by index, whatever the thread count.
         let bad = |i: &usize| {
             let (x, v, rho) = (p.x[*i], p.v[*i], p.rho[*i]);
-            !(x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite() && rho.is_finite())
-                || !p.s[*i].is_finite()
+            let finite = x.iter().chain(v.iter()).all(|c| c.is_finite()) && rho.is_finite() && p.s[*i].is_finite();
+            !finite
                 || rho < lo
                 || rho > hi
                 || (0..2).any(|c| x[c] < prm.domain_min[c] || x[c] > prm.domain_max[c])
