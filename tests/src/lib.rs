@@ -6,6 +6,7 @@
 //! `verify` binary; the integration tests in `tests/` run the same suites under
 //! `cargo test`.
 
+pub mod binary;
 pub mod cloud;
 pub mod cutting;
 pub mod operators;

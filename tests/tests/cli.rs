@@ -1,26 +1,10 @@
 //! End to end: the `swarf` binary on a tiny case, and the shipped case files.
 
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use swarf_tests::binary::{root, swarf_binary};
+
 use swarf::case::Case;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ lives in the workspace").to_path_buf()
-}
-
-/// Builds the binary in this profile and returns its path.
-fn swarf_binary() -> PathBuf {
-    let status = Command::new(env!("CARGO"))
-        .current_dir(root())
-        .args(["build", "--quiet", "-p", "swarf", "--bin", "swarf"])
-        .status()
-        .expect("cargo runs");
-    assert!(status.success(), "cargo build of the swarf binary failed");
-    let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>/deps/test");
-    profile_dir.join(format!("swarf{}", std::env::consts::EXE_SUFFIX))
-}
 
 #[test]
 fn shipped_cases_parse() {

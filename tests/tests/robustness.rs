@@ -4,23 +4,9 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ lives in the workspace").to_path_buf()
-}
-
-fn swarf_binary() -> PathBuf {
-    let status = Command::new(env!("CARGO"))
-        .current_dir(root())
-        .args(["build", "--quiet", "-p", "swarf", "--bin", "swarf"])
-        .status()
-        .expect("cargo runs");
-    assert!(status.success(), "cargo build of the swarf binary failed");
-    let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>/deps/test");
-    profile_dir.join(format!("swarf{}", std::env::consts::EXE_SUFFIX))
-}
+use swarf_tests::binary::swarf_binary;
 
 /// A small cut: 8 particles over the height, 0.1 mm.
 const SMALL: &[&str] = &[

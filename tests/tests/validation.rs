@@ -1,27 +1,12 @@
 //! Bad input: malformed case files and `--set` values give exit status 2 and a message that
 //! names the key; no mutation of a case file makes the parser panic.
 
-use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use swarf_tests::binary::{root, swarf_binary};
 
 use proptest::prelude::*;
 use swarf::case::Case;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ lives in the workspace").to_path_buf()
-}
-
-fn swarf_binary() -> PathBuf {
-    let status = Command::new(env!("CARGO"))
-        .current_dir(root())
-        .args(["build", "--quiet", "-p", "swarf", "--bin", "swarf"])
-        .status()
-        .expect("cargo runs");
-    assert!(status.success(), "cargo build of the swarf binary failed");
-    let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>/deps/test");
-    profile_dir.join(format!("swarf{}", std::env::consts::EXE_SUFFIX))
-}
 
 fn main_case() -> String {
     std::fs::read_to_string(root().join("cases/ti6al4v-318.toml")).expect("the shipped case")

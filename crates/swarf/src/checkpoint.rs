@@ -10,7 +10,7 @@ use swarf_material::Deviator;
 /// The first bytes of a checkpoint file.
 pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
 /// The format version written and accepted.
-pub const VERSION: u64 = 1;
+pub const VERSION: u64 = 2;
 
 /// A checkpoint that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -50,28 +50,79 @@ impl Writer {
         self.u64(s.len() as u64);
         self.0.extend_from_slice(s.as_bytes());
     }
-    /// Numbers.
-    pub fn f64s(&mut self, v: &[f64]) {
+    /// A slice of per-particle values, preceded by its length.
+    pub fn slice<T: Stored>(&mut self, v: &[T]) {
         self.u64(v.len() as u64);
-        v.iter().for_each(|&x| self.f64(x));
+        v.iter().for_each(|x| x.put(self));
     }
-    /// Vectors.
-    pub fn vec2s(&mut self, v: &[Vector2<f64>]) {
-        self.u64(v.len() as u64);
-        v.iter().for_each(|x| {
-            self.f64(x.x);
-            self.f64(x.y)
-        });
+}
+
+/// A per-particle value a checkpoint stores as its bits.
+pub trait Stored: Sized {
+    /// Appends the value.
+    fn put(&self, w: &mut Writer);
+    /// Reads the value back.
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError>;
+}
+
+impl Stored for f64 {
+    fn put(&self, w: &mut Writer) {
+        w.f64(*self);
     }
-    /// Stress deviators.
-    pub fn deviators(&mut self, v: &[Deviator]) {
-        self.u64(v.len() as u64);
-        v.iter().for_each(|s| [s.xx, s.yy, s.zz, s.xy].into_iter().for_each(|x| self.f64(x)));
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        r.f64()
     }
-    /// Small integers.
-    pub fn u32s(&mut self, v: impl ExactSizeIterator<Item = u32>) {
-        self.u64(v.len() as u64);
-        v.for_each(|x| self.0.extend_from_slice(&x.to_le_bytes()));
+}
+
+impl Stored for Vector2<f64> {
+    fn put(&self, w: &mut Writer) {
+        w.f64(self.x);
+        w.f64(self.y);
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        Ok(Vector2::new(r.f64()?, r.f64()?))
+    }
+}
+
+impl Stored for Deviator {
+    fn put(&self, w: &mut Writer) {
+        [self.xx, self.yy, self.zz, self.xy].into_iter().for_each(|x| w.f64(x));
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        Ok(Deviator { xx: r.f64()?, yy: r.f64()?, zz: r.f64()?, xy: r.f64()? })
+    }
+}
+
+impl Stored for u32 {
+    fn put(&self, w: &mut Writer) {
+        w.u64(u64::from(*self));
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        let v = r.u64()?;
+        u32::try_from(v).map_err(|_| r.error(&format!("{v} is not a 32-bit value")))
+    }
+}
+
+impl Stored for u8 {
+    fn put(&self, w: &mut Writer) {
+        w.u64(u64::from(*self));
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        let v = r.u64()?;
+        u8::try_from(v).map_err(|_| r.error(&format!("{v} is not an 8-bit value")))
+    }
+}
+
+impl Stored for bool {
+    fn put(&self, w: &mut Writer) {
+        w.u64(u64::from(*self));
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        match r.u64()? {
+            0 => Ok(false),
+            1 => Ok(true),
+            v => Err(r.error(&format!("{v} is not a flag"))),
+        }
     }
 }
 
@@ -120,6 +171,7 @@ impl<'a> Reader<'a> {
         let n = self.u64()? as usize;
         String::from_utf8(self.take(n)?.to_vec()).map_err(|_| self.error("a string is not UTF-8"))
     }
+    /// The length of the next slice, checked against `expected`.
     fn len(&mut self, expected: Option<usize>, what: &str) -> Result<usize, CheckpointError> {
         let n = self.u64()? as usize;
         match expected {
@@ -128,46 +180,12 @@ impl<'a> Reader<'a> {
             _ => Ok(n),
         }
     }
-    /// Numbers into `out` (of the length the case implies).
-    pub fn f64s_into(&mut self, out: &mut [f64], what: &str) -> Result<(), CheckpointError> {
+    /// Values into `out`, which has the length the case implies; `what` names them in
+    /// errors.
+    pub fn slice_into<T: Stored>(&mut self, out: &mut [T], what: &str) -> Result<(), CheckpointError> {
         self.len(Some(out.len()), what)?;
         for v in out.iter_mut() {
-            *v = self.f64()?;
-        }
-        Ok(())
-    }
-    /// Numbers of any length.
-    pub fn f64s(&mut self, what: &str) -> Result<Vec<f64>, CheckpointError> {
-        let n = self.len(None, what)?;
-        (0..n).map(|_| self.f64()).collect()
-    }
-    /// Vectors into `out`.
-    pub fn vec2s_into(&mut self, out: &mut [Vector2<f64>], what: &str) -> Result<(), CheckpointError> {
-        self.len(Some(out.len()), what)?;
-        for v in out.iter_mut() {
-            *v = Vector2::new(self.f64()?, self.f64()?);
-        }
-        Ok(())
-    }
-    /// Deviators into `out`.
-    pub fn deviators_into(&mut self, out: &mut [Deviator], what: &str) -> Result<(), CheckpointError> {
-        self.len(Some(out.len()), what)?;
-        for s in out.iter_mut() {
-            *s = Deviator { xx: self.f64()?, yy: self.f64()?, zz: self.f64()?, xy: self.f64()? };
-        }
-        Ok(())
-    }
-    /// Small integers into `out`, each converted by `conv`.
-    pub fn u32s_into<T>(
-        &mut self,
-        out: &mut [T],
-        what: &str,
-        conv: impl Fn(u32) -> Option<T>,
-    ) -> Result<(), CheckpointError> {
-        self.len(Some(out.len()), what)?;
-        for v in out.iter_mut() {
-            let x = u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes"));
-            *v = conv(x).ok_or_else(|| self.error(&format!("{what}: value {x} out of range")))?;
+            *v = T::get(self)?;
         }
         Ok(())
     }
@@ -190,24 +208,24 @@ mod tests {
     fn round_trip_and_truncation() {
         let mut w = Writer::new();
         w.f64(-0.0);
-        w.f64s(&[1.5, f64::MIN_POSITIVE]);
-        w.vec2s(&[Vector2::new(1.0, -2.0)]);
+        w.slice(&[1.5, f64::MIN_POSITIVE]);
+        w.slice(&[Vector2::new(1.0, -2.0)]);
         w.str("ok");
         let bytes = w.bytes().to_vec();
         let mut r = Reader::new("c", &bytes).unwrap();
         assert_eq!(r.f64().unwrap().to_bits(), (-0.0f64).to_bits());
         let mut a = [0.0; 2];
-        r.f64s_into(&mut a, "a").unwrap();
+        r.slice_into(&mut a, "a").unwrap();
         assert_eq!(a, [1.5, f64::MIN_POSITIVE]);
         let mut v = [Vector2::zeros()];
-        r.vec2s_into(&mut v, "v").unwrap();
+        r.slice_into(&mut v, "v").unwrap();
         assert_eq!(v[0], Vector2::new(1.0, -2.0));
         assert_eq!(r.str().unwrap(), "ok");
         r.finish().unwrap();
         for cut in [0, 7, 16, bytes.len() - 1] {
             let res = Reader::new("c", &bytes[..cut]).and_then(|mut r| {
                 r.f64()?;
-                r.f64s("a")?;
+                r.slice_into(&mut [0.0; 2], "a")?;
                 Ok(())
             });
             if cut < bytes.len() - 20 {
@@ -217,6 +235,6 @@ mod tests {
         let mut r = Reader::new("c", &bytes).unwrap();
         r.f64().unwrap();
         let mut wrong = [0.0; 3];
-        assert!(r.f64s_into(&mut wrong, "a").unwrap_err().to_string().contains("2 entries"));
+        assert!(r.slice_into(&mut wrong, "a").unwrap_err().to_string().contains("2 entries"));
     }
 }

@@ -45,6 +45,17 @@ macro_rules! particle_fields {
                 0 $( + self.$name.capacity() * std::mem::size_of::<$ty>() )*
             }
 
+            /// Appends every field to a checkpoint, in declaration order.
+            pub fn save(&self, w: &mut crate::checkpoint::Writer) {
+                $( w.slice(&self.$name); )*
+            }
+
+            /// Reads every field back from a checkpoint into particles of the same count.
+            pub fn restore(&mut self, r: &mut crate::checkpoint::Reader) -> Result<(), crate::checkpoint::CheckpointError> {
+                $( r.slice_into(&mut self.$name, stringify!($name))?; )*
+                Ok(())
+            }
+
             /// Names of every field, in declaration order.
             pub const FIELDS: &'static [&'static str] = &[$( stringify!($name) ),*];
         }

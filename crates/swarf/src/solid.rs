@@ -381,23 +381,8 @@ impl Solid {
     /// Writes the state a step needs (particles, time, step, rates of the last step,
     /// energies, thermal state) into a checkpoint.
     pub fn save_state(&self, w: &mut crate::checkpoint::Writer) {
-        let p = &self.p;
-        w.u64(p.len() as u64);
-        w.vec2s(&p.x);
-        w.vec2s(&p.v);
-        w.f64s(&p.rho);
-        w.f64s(&p.mass);
-        w.deviators(&p.s);
-        w.f64s(&p.eps_p);
-        w.f64s(&p.eps_dot);
-        w.f64s(&p.temp);
-        w.f64s(&p.q_plastic);
-        w.f64s(&p.q_fric);
-        w.vec2s(&p.f_ext);
-        w.vec2s(&p.f_fric);
-        w.vec2s(&p.x0);
-        w.u32s(p.flags.iter().map(|&f| u32::from(f)));
-        w.u32s(p.id.iter().copied());
+        w.u64(self.p.len() as u64);
+        self.p.save(w);
         w.f64(self.time);
         w.u64(self.step);
         w.f64(self.dt);
@@ -416,10 +401,10 @@ impl Solid {
         w.f64(self.thermal_flows.0);
         w.f64(self.thermal_flows.1);
         w.u64(self.conduction_every);
-        w.f64s(&self.kin.iter().map(|k| k.drho).collect::<Vec<_>>());
-        w.deviators(&self.kin.iter().map(|k| k.ds).collect::<Vec<_>>());
-        w.vec2s(&self.kin.iter().map(|k| k.dx).collect::<Vec<_>>());
-        w.vec2s(&self.mom.iter().map(|m| m.dv).collect::<Vec<_>>());
+        w.slice(&self.kin.iter().map(|k| k.drho).collect::<Vec<_>>());
+        w.slice(&self.kin.iter().map(|k| k.ds).collect::<Vec<_>>());
+        w.slice(&self.kin.iter().map(|k| k.dx).collect::<Vec<_>>());
+        w.slice(&self.mom.iter().map(|m| m.dv).collect::<Vec<_>>());
         if let Some(th) = &self.thermal {
             th.save_state(w);
         }
@@ -435,22 +420,7 @@ impl Solid {
         if r.u64()? as usize != n {
             return Err(r.error("the particle count differs from the case's"));
         }
-        let p = &mut self.p;
-        r.vec2s_into(&mut p.x, "x")?;
-        r.vec2s_into(&mut p.v, "v")?;
-        r.f64s_into(&mut p.rho, "rho")?;
-        r.f64s_into(&mut p.mass, "mass")?;
-        r.deviators_into(&mut p.s, "s")?;
-        r.f64s_into(&mut p.eps_p, "eps_p")?;
-        r.f64s_into(&mut p.eps_dot, "eps_dot")?;
-        r.f64s_into(&mut p.temp, "temp")?;
-        r.f64s_into(&mut p.q_plastic, "q_plastic")?;
-        r.f64s_into(&mut p.q_fric, "q_fric")?;
-        r.vec2s_into(&mut p.f_ext, "f_ext")?;
-        r.vec2s_into(&mut p.f_fric, "f_fric")?;
-        r.vec2s_into(&mut p.x0, "x0")?;
-        r.u32s_into(&mut p.flags, "flags", |v| u8::try_from(v).ok())?;
-        r.u32s_into(&mut p.id, "id", Some)?;
+        self.p.restore(r)?;
         self.time = r.f64()?;
         self.step = r.u64()?;
         self.dt = r.f64()?;
@@ -472,10 +442,10 @@ impl Solid {
         let mut ds = vec![Deviator::default(); n];
         let mut dx = vec![Vector2::zeros(); n];
         let mut dv = vec![Vector2::zeros(); n];
-        r.f64s_into(&mut drho, "drho")?;
-        r.deviators_into(&mut ds, "ds")?;
-        r.vec2s_into(&mut dx, "dx")?;
-        r.vec2s_into(&mut dv, "dv")?;
+        r.slice_into(&mut drho, "drho")?;
+        r.slice_into(&mut ds, "ds")?;
+        r.slice_into(&mut dx, "dx")?;
+        r.slice_into(&mut dv, "dv")?;
         for i in 0..n {
             self.kin[i].drho = drho[i];
             self.kin[i].ds = ds[i];
@@ -824,10 +794,7 @@ impl Solid {
         let bad = |i: &usize| {
             let (x, v, rho) = (p.x[*i], p.v[*i], p.rho[*i]);
             let finite = x.iter().chain(v.iter()).all(|c| c.is_finite()) && rho.is_finite() && p.s[*i].is_finite();
-            !finite
-                || rho < lo
-                || rho > hi
-                || (0..2).any(|c| x[c] < prm.domain_min[c] || x[c] > prm.domain_max[c])
+            !finite || rho < lo || rho > hi || (0..2).any(|c| x[c] < prm.domain_min[c] || x[c] > prm.domain_max[c])
         };
         match (0..p.len()).into_par_iter().with_min_len(4096).find_first(bad) {
             Some(i) => {

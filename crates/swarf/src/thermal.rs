@@ -379,12 +379,12 @@ impl Thermal {
 
     /// Writes the thermal state into a checkpoint.
     pub(crate) fn save_state(&self, w: &mut crate::checkpoint::Writer) {
-        w.f64s(&self.rate);
-        w.f64s(&self.cond_rate);
-        w.f64s(&self.loss_rate);
+        w.slice(&self.rate);
+        w.slice(&self.cond_rate);
+        w.slice(&self.loss_rate);
         w.f64(self.loss_power);
-        w.u32s(self.surface.iter().map(|&s| u32::from(s)));
-        w.f64s(self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
+        w.slice(&self.surface);
+        w.slice(self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
         let a = &self.audit;
         for v in [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed, a.initial_thermal, a.thermal]
         {
@@ -397,15 +397,15 @@ impl Thermal {
         &mut self,
         r: &mut crate::checkpoint::Reader,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        r.f64s_into(&mut self.rate, "thermal rate")?;
-        r.f64s_into(&mut self.cond_rate, "conduction rate")?;
-        r.f64s_into(&mut self.loss_rate, "surface-loss rate")?;
+        r.slice_into(&mut self.rate, "thermal rate")?;
+        r.slice_into(&mut self.cond_rate, "conduction rate")?;
+        r.slice_into(&mut self.loss_rate, "surface-loss rate")?;
         self.loss_power = r.f64()?;
         self.surface.resize(self.rate.len(), false);
-        r.u32s_into(&mut self.surface, "surface flags", |v| (v <= 1).then_some(v == 1))?;
+        r.slice_into(&mut self.surface, "surface flags")?;
         let mut empty = Vec::new();
         let tool_temp = self.tool.as_mut().map_or(&mut empty, |t| &mut t.temp);
-        r.f64s_into(tool_temp, "tool temperature")?;
+        r.slice_into(tool_temp, "tool temperature")?;
         let a = &mut self.audit;
         for v in [
             &mut a.plastic_heat,
