@@ -149,6 +149,8 @@ pub fn heat_square_convective(opts: &Options, r: &mut Report) {
     let counts = [20usize, 40, 80];
     let mut curves = Vec::new();
     let mut final_l2 = [[0.0; 3]; 2];
+    // L2 at N = 40 and Fo = 0.2, per model.
+    let mut early_l2 = [0.0; 2];
     for (m, (model, name)) in
         [(ThermalModel::Reference, "reference"), (ThermalModel::Enhanced, "enhanced")].into_iter().enumerate()
     {
@@ -168,6 +170,9 @@ pub fn heat_square_convective(opts: &Options, r: &mut Report) {
                 }));
                 if n == 40 {
                     let tag = if fo == 0.2 { "fo0_2" } else { "fo0_5" };
+                    if fo == 0.2 {
+                        early_l2[m] = l2;
+                    }
                     r.num(case, &format!("{name}_l2_n40_{tag}"), l2);
                 }
             }
@@ -202,12 +207,12 @@ pub fn heat_square_convective(opts: &Options, r: &mut Report) {
         }
         curves.push(Series { label: name.into(), x: dxs, y: final_l2[m].to_vec() });
     }
-    // Not yet asserted: at N = 40 the enhanced L2 error is 0.4 % above the reference one
-    // (both share Brookshaw and the area rule at the surface), while its centre error is
-    // 4.5 times smaller and its order higher. See docs/verification.md.
-    r.flag(case, "enhanced_at_least_as_accurate", final_l2[1][1] <= final_l2[0][1]);
-    r.num(case, "enhanced_over_reference_l2_n40", final_l2[1][1] / final_l2[0][1]);
-    r.num(case, "enhanced_over_reference_l2_n80", final_l2[1][2] / final_l2[0][2]);
+    // The enhanced model is at least as accurate as the reference one at both times and
+    // both finer resolutions (the seam design in docs/verification.md).
+    r.expect(case, "enhanced_at_least_as_accurate", final_l2[1][1] <= final_l2[0][1], true);
+    r.below(case, "enhanced_over_reference_l2_n40", final_l2[1][1] / final_l2[0][1], 1.0);
+    r.below(case, "enhanced_over_reference_l2_n40_fo0_2", early_l2[1] / early_l2[0], 1.0);
+    r.below(case, "enhanced_over_reference_l2_n80", final_l2[1][2] / final_l2[0][2], 1.0);
     if let Some(dir) = &opts.plot_dir {
         let path = dir.join("heat_square_convective.png");
         if let Err(e) = loglog(&path, "Convective square, Bi = 1: L2 error at Fo = 0.5", "Δx", "L2 error", &curves) {

@@ -36,6 +36,8 @@ pub struct Conduction<const D: usize> {
     surface: Vec<bool>,
     /// Surface particles whose temperature is held (Dirichlet): they are no seam.
     held: Vec<bool>,
+    /// Particles where FMFS could stand (step one of the band), and where it does.
+    fmfs_eligible: Vec<bool>,
     fmfs_used: Vec<bool>,
     /// The inner seam: FMFS particles beside a Brookshaw one, away from held particles.
     seam: Vec<bool>,
@@ -54,6 +56,7 @@ impl<const D: usize> Conduction<D> {
             lambda: Vec::new(),
             surface: Vec::new(),
             held: Vec::new(),
+            fmfs_eligible: Vec::new(),
             fmfs_used: Vec::new(),
             seam: Vec::new(),
             grad: Vec::new(),
@@ -142,14 +145,26 @@ impl<const D: usize> Conduction<D> {
             // FMFS of T times k_i holds where k is uniform over the support; next to another
             // material the harmonic-mean flux form keeps the interface. A particle with an
             // open-surface neighbour keeps Brookshaw too, so that open surfaces exchange heat
-            // only through the pairwise-conservative form.
-            self.fmfs_used.clear();
-            self.fmfs_used.extend((0..out.len()).map(|i| {
+            // only through the pairwise-conservative form. These particles have a truncated
+            // support, where Brookshaw is inaccurate; so that the seam with FMFS lies against
+            // Brookshaw particles of complete support (where Brookshaw is second order on a
+            // regular lattice), the band also takes every particle with a neighbour in it.
+            self.fmfs_eligible.clear();
+            self.fmfs_eligible.extend((0..out.len()).map(|i| {
                 self.fm.is_well_conditioned(i)
                     && !surface[i]
                     && nl.neighbours(i).len() == nl_body.neighbours(i).len()
                     && nl.neighbours(i).iter().all(|p| k[p.j()] == k[i] && !open(p.j()))
             }));
+            // Held (Dirichlet) particles do not widen the band: their temperature is given,
+            // and FMFS beside them keeps its second order.
+            let eligible = &self.fmfs_eligible;
+            let is_held = |j: usize| held.get(j).copied().unwrap_or(false);
+            self.fmfs_used.clear();
+            self.fmfs_used.extend(
+                (0..out.len())
+                    .map(|i| eligible[i] && nl.neighbours(i).iter().all(|p| eligible[p.j()] || is_held(p.j()))),
+            );
             // FMFS is not in flux form: where it replaces Brookshaw (which conserves heat
             // pairwise) the total Σ V_i ∇·(k∇T)_i picks up Σ V_i (F_i − B_i), a leak of the
             // order of the truncation error. Return it through the FMFS particles that border
