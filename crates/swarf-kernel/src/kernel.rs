@@ -69,15 +69,14 @@ impl<const D: usize> Kernel<D> for CubicSpline<D> {
     }
     #[inline]
     fn w(&self, r: f64) -> f64 {
+        // Both pieces are computed and one is selected: no branch to mispredict in the
+        // pair loops, where q is spread over [0, 2).
         let q = r * self.inv_h;
-        if q < 1.0 {
-            self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            self.norm * 0.25 * t * t * t
-        } else {
-            0.0
-        }
+        let inner = self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+        let t = 2.0 - q;
+        let outer = self.norm * 0.25 * t * t * t;
+        let w = if q < 1.0 { inner } else { outer };
+        if q < 2.0 { w } else { 0.0 }
     }
     #[inline]
     fn dw(&self, r: f64) -> f64 {
@@ -96,14 +95,11 @@ impl<const D: usize> Kernel<D> for CubicSpline<D> {
     fn f(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
         let s = self.norm * self.inv_h * self.inv_h;
-        if q < 1.0 {
-            s * (3.0 - 2.25 * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            s * 0.75 * t * t / q
-        } else {
-            0.0
-        }
+        let inner = s * (3.0 - 2.25 * q);
+        let t = 2.0 - q;
+        let outer = s * 0.75 * t * t / q;
+        let f = if q < 1.0 { inner } else { outer };
+        if q < 2.0 { f } else { 0.0 }
     }
 }
 

@@ -73,6 +73,43 @@ where
     }
 }
 
+/// Indices summed in order by one task of [`fixed_sum`].
+const SUM_CHUNK: usize = 2048;
+
+/// Σ_{i < n} f(i), for K sums at once, over a summation tree fixed by `n` alone: ranges of
+/// at most 2048 indices are summed in order and halves are added pairwise. The result
+/// is the same to the bit for both values of `par` and any number of threads.
+pub fn fixed_sum<const K: usize, F>(n: usize, par: Par, f: F) -> [f64; K]
+where
+    F: Fn(usize) -> [f64; K] + Sync,
+{
+    sum_range(0, n, par, &f)
+}
+
+fn sum_range<const K: usize, F>(lo: usize, hi: usize, par: Par, f: &F) -> [f64; K]
+where
+    F: Fn(usize) -> [f64; K] + Sync,
+{
+    if hi - lo <= SUM_CHUNK {
+        let mut acc = [0.0; K];
+        for i in lo..hi {
+            let v = f(i);
+            for k in 0..K {
+                acc[k] += v[k];
+            }
+        }
+        return acc;
+    }
+    // A split point on a chunk boundary, from the range alone.
+    let chunks = (hi - lo).div_ceil(SUM_CHUNK);
+    let mid = lo + chunks / 2 * SUM_CHUNK;
+    let (a, b) = match par {
+        Par::Seq => (sum_range(lo, mid, par, f), sum_range(mid, hi, par, f)),
+        Par::Rayon => join(|| sum_range(lo, mid, par, f), || sum_range(mid, hi, par, f)),
+    };
+    std::array::from_fn(|k| a[k] + b[k])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,5 +133,21 @@ mod tests {
                 assert!(data[offsets[i]..offsets[i + 1]].iter().all(|&v| v == i));
             }
         }
+    }
+
+    #[test]
+    fn fixed_sum_is_the_same_on_any_thread_count() {
+        let f = |i: usize| [1.0 / (1.0 + i as f64), (i as f64).sin() * 1e-3, 1.0];
+        let n = 100_003;
+        let seq = fixed_sum(n, Par::Seq, f);
+        for threads in [1, 2, 3, 7] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let par = pool.install(|| fixed_sum(n, Par::Rayon, f));
+            assert_eq!(seq.map(f64::to_bits), par.map(f64::to_bits), "{threads} threads");
+        }
+        assert_eq!(seq[2], n as f64);
+        let serial: f64 = (0..n).map(|i| f(i)[0]).sum();
+        assert!((seq[0] - serial).abs() < 1e-12 * serial, "{} against {serial}", seq[0]);
+        assert_eq!(fixed_sum::<1, _>(0, Par::Rayon, |_| [1.0]), [0.0]);
     }
 }

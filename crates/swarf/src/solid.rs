@@ -15,7 +15,7 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cell_sort_permutation};
+use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cell_sort_permutation, fixed_sum};
 use swarf_material::presets::Material;
 use swarf_material::{Deviator, ReturnError, radial_return};
 use swarf_ops::Renormalisation;
@@ -638,15 +638,13 @@ impl Solid {
                     let f = Vector2::new(r[0] * gw.x + r[2] * gw.y, r[2] * gw.x + r[1] * gw.y);
                     as_power += 0.5 * p.mass[j] * vij.dot(&f);
                 }
-                // Artificial viscosity where the pair approaches: v_ij · x_ij < 0.
-                let vx = -vij.dot(&pr.rji);
-                let mut pi = 0.0;
-                if vx < 0.0 {
-                    let mu = h * vx / (pr.r * pr.r + eta2h2);
-                    let cbar = 0.5 * (ki.c + kj.c);
-                    let rbar = 0.5 * (rho_i + rhoh[j]);
-                    pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
-                }
+                // Artificial viscosity where the pair approaches: v_ij · x_ij < 0. Without a
+                // branch: a receding pair has μ = 0 and so Π = 0 exactly.
+                let vx = (-vij.dot(&pr.rji)).min(0.0);
+                let mu = h * vx / (pr.r * pr.r + eta2h2);
+                let cbar = 0.5 * (ki.c + kj.c);
+                let rbar = 0.5 * (rho_i + rhoh[j]);
+                let pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
                 t[0] -= pi;
                 t[1] -= pi;
                 let mj = p.mass[j];
@@ -737,13 +735,13 @@ impl Solid {
         let el = self.material.elastic;
         let (g, k) = (el.shear_modulus(), el.bulk_modulus());
         let p = &self.p;
-        let mut kinetic = 0.0;
-        let mut elastic = 0.0;
-        for i in 0..p.len() {
-            kinetic += 0.5 * p.mass[i] * p.v[i].norm_squared();
+        let [kinetic, elastic] = fixed_sum(p.len(), Par::Rayon, |i| {
             let pr = el.pressure(p.rho[i]);
-            elastic += p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k));
-        }
+            [
+                0.5 * p.mass[i] * p.v[i].norm_squared(),
+                p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k)),
+            ]
+        });
         self.energy.kinetic = kinetic;
         self.energy.elastic = elastic;
     }
@@ -751,19 +749,20 @@ impl Solid {
     fn accumulate_energies(&mut self, dt: f64) {
         let el = self.material.elastic;
         let (g, k) = (el.shear_modulus(), el.bulk_modulus());
-        let p = &self.p;
-        // One serial pass (a fixed summation order, whatever the thread count).
-        let (mut viscous, mut plastic, mut external, mut art, mut kinetic, mut elastic) =
-            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        for i in 0..p.len() {
-            viscous += self.mom[i].av_power;
-            art += self.mom[i].as_power;
-            plastic += self.plastic_power[i] * p.mass[i];
-            external += p.f_ext[i].dot(&self.vh[i]);
-            kinetic += 0.5 * p.mass[i] * p.v[i].norm_squared();
+        let (p, mom, pp, vh) = (&self.p, &self.mom, &self.plastic_power, &self.vh);
+        // One pass, summed over a tree fixed by the particle count (the same bits on any
+        // number of threads).
+        let [viscous, plastic, external, art, kinetic, elastic] = fixed_sum(p.len(), Par::Rayon, |i| {
             let pr = el.pressure(p.rho[i]);
-            elastic += p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k));
-        }
+            [
+                mom[i].av_power,
+                pp[i] * p.mass[i],
+                p.f_ext[i].dot(&vh[i]),
+                mom[i].as_power,
+                0.5 * p.mass[i] * p.v[i].norm_squared(),
+                p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k)),
+            ]
+        });
         self.energy.viscous += viscous * dt;
         self.energy.plastic_work += plastic * dt;
         self.energy.external_work += external * dt;

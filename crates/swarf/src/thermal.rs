@@ -5,7 +5,7 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par};
+use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, fixed_sum};
 use swarf_thermal::{Conduction, Convection, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel, add_surface_loss};
 
 use crate::particles::{Particles, flags};
@@ -244,10 +244,10 @@ impl Thermal {
 
     /// Σ m c_p T of workpiece and tool [J m⁻¹].
     pub fn thermal_energy(&self, p: &Particles) -> f64 {
-        let work: f64 = (0..p.len()).map(|i| p.mass[i] * self.specific_heat * p.temp[i]).sum();
+        let [work] = fixed_sum(p.len(), Par::Rayon, |i| [p.mass[i] * self.specific_heat * p.temp[i]]);
         let tool: f64 = self.tool.as_ref().map_or(0.0, |t| {
             let m = t.density * self.dx * self.dx;
-            t.temp.iter().map(|&tt| m * t.specific_heat * tt).sum()
+            fixed_sum(t.temp.len(), Par::Rayon, |i| [m * t.specific_heat * t.temp[i]])[0]
         });
         work + tool
     }
@@ -302,18 +302,15 @@ impl Thermal {
         }
         // The heat a Dirichlet layer takes is what conduction carries out of the free
         // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
-        let mut held = 0.0;
-        for i in 0..self.rate.len() {
-            if !self.held[i] {
-                held -= self.vol[i] * self.cond_rate[i];
-            }
-        }
         // Heat generated inside a held particle leaves through the Dirichlet layer.
-        for i in 0..n {
-            if self.held[i] {
-                held += self.vol[i] * (p.q_plastic[i] + p.q_fric[i]);
-            }
-        }
+        let (hv, vv, cr) = (&self.held, &self.vol, &self.cond_rate);
+        let [held] = fixed_sum(self.rate.len(), Par::Rayon, |i| {
+            [match (hv[i], i < n) {
+                (false, _) => -vv[i] * cr[i],
+                (true, true) => vv[i] * (p.q_plastic[i] + p.q_fric[i]),
+                (true, false) => 0.0,
+            }]
+        });
         let (cond, rho_cp, loss, hold) = (&self.cond_rate, &self.rho_cp, &self.loss_rate, &self.held);
         self.rate.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, r)| {
             let source = if i < n { p.q_plastic[i] + p.q_fric[i] } else { 0.0 };
@@ -429,17 +426,11 @@ impl Thermal {
 
     /// Advances the temperatures by `dt` and the audit by the step's flows.
     pub(crate) fn correct(&mut self, p: &mut Particles, vol: &[f64], dt: f64, flows: (f64, f64)) {
-        let (mut plastic, mut friction) = (0.0, 0.0);
-        for i in 0..p.len() {
-            plastic += vol[i] * p.q_plastic[i];
-            friction += vol[i] * p.q_fric[i];
-        }
+        let [plastic, friction] = fixed_sum(p.len(), Par::Rayon, |i| [vol[i] * p.q_plastic[i], vol[i] * p.q_fric[i]]);
         let rate = &self.rate;
         p.temp.par_iter_mut().zip(&rate[..self.n_work]).with_min_len(4096).for_each(|(t, r)| *t += dt * r);
         if let Some(t) = self.tool.as_mut() {
-            for (tt, r) in t.temp.iter_mut().zip(&rate[self.n_work..]) {
-                *tt += dt * r;
-            }
+            t.temp.par_iter_mut().zip(&rate[self.n_work..]).with_min_len(4096).for_each(|(tt, r)| *tt += dt * r);
         }
         self.audit.plastic_heat += plastic * dt;
         self.audit.frictional_heat += friction * dt;
