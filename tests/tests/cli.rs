@@ -33,10 +33,18 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
             "output.frames=3",
             "--threads",
             "2",
+            "--log-every",
+            "0.05",
         ])
         .output()
         .expect("the binary runs");
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    // stderr is a pipe here, not a terminal: progress comes as plain lines.
+    let line = stderr.lines().find(|l| l.contains("% step")).unwrap_or_else(|| panic!("no progress line in {stderr}"));
+    for part in ["cut ", "particle-steps/s", "left"] {
+        assert!(line.contains(part), "progress line without '{part}': {line}");
+    }
     for f in [
         "case.toml",
         "forces.csv",

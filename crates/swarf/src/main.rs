@@ -34,6 +34,9 @@ enum Command {
         /// 0: never.
         #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
         checkpoint_every: f64,
+        /// When stderr is not a terminal, print a progress line every this many seconds.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+        log_every: f64,
         /// Multiply the stable time step by F (diagnostic: F > 1 makes the run unstable on
         /// purpose, to see the watchdog stop it).
         #[arg(long, value_name = "F", default_value_t = 1.0, hide = true)]
@@ -49,6 +52,9 @@ enum Command {
         /// Write a checkpoint every this many seconds of wall time; 0: never.
         #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
         checkpoint_every: f64,
+        /// When stderr is not a terminal, print a progress line every this many seconds.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+        log_every: f64,
     },
     /// Run the variants of a case: one run per value of KEY, and a comparison table.
     Sweep {
@@ -219,7 +225,7 @@ fn main() -> ExitCode {
             }
             sweep(&case, &vary, &sets, &out)
         }
-        Command::Run { case, out, sets, threads: n, checkpoint_every, unsafe_time_step_factor } => {
+        Command::Run { case, out, sets, threads: n, checkpoint_every, log_every, unsafe_time_step_factor } => {
             if let Err(code) = threads(n) {
                 return code;
             }
@@ -234,11 +240,12 @@ fn main() -> ExitCode {
                 Err(code) => return code,
             };
             let bar = progress_bar();
-            let result = run_with(&case, &out, &opts, progress(&bar, &case));
+            let Some(log_every) = log_interval(log_every) else { return ExitCode::from(2) };
+            let result = run_with(&case, &out, &opts, progress(&bar, &case, log_every));
             bar.finish_and_clear();
             report(result, &out)
         }
-        Command::Resume { dir, threads: n, checkpoint_every } => {
+        Command::Resume { dir, threads: n, checkpoint_every, log_every } => {
             if let Err(code) = threads(n) {
                 return code;
             }
@@ -252,10 +259,20 @@ fn main() -> ExitCode {
                 }
             };
             let bar = progress_bar();
-            let result = swarf::cutting::resume(&dir, &opts, progress(&bar, &case)).map(|(_, s)| s);
+            let Some(log_every) = log_interval(log_every) else { return ExitCode::from(2) };
+            let result = swarf::cutting::resume(&dir, &opts, progress(&bar, &case, log_every)).map(|(_, s)| s);
             bar.finish_and_clear();
             report(result, &dir)
         }
+    }
+}
+
+fn log_interval(seconds: f64) -> Option<f64> {
+    if seconds.is_finite() && seconds > 0.0 {
+        Some(seconds)
+    } else {
+        eprintln!("error: --log-every {seconds}: must be a number of seconds > 0");
+        None
     }
 }
 
@@ -276,23 +293,46 @@ fn progress_bar() -> ProgressBar {
     bar
 }
 
-/// Progress: step, simulated time, cut length and the rate since this process started.
-fn progress<'a>(bar: &'a ProgressBar, case: &Case) -> impl FnMut(&swarf::Solid, f64) + 'a {
+/// Progress: step, simulated time, cut length and the rate since this process started, on
+/// the bar; when stderr is not a terminal, a plain line every `log_every` seconds instead,
+/// with the fraction done and the time left.
+fn progress<'a>(bar: &'a ProgressBar, case: &Case, log_every: f64) -> impl FnMut(&swarf::Solid, f64) + 'a {
     let vc = case.tool.speed;
     let started = std::time::Instant::now();
-    let mut first_step = None;
+    let mut first = None;
+    let mut last_line = started;
     move |solid, fraction| {
         bar.set_position((fraction * 1000.0) as u64);
-        let first = *first_step.get_or_insert(solid.step);
-        let rate = (solid.step - first) as f64 * solid.p.len() as f64 / started.elapsed().as_secs_f64();
-        bar.set_message(format!(
+        let (first_step, first_fraction) = *first.get_or_insert((solid.step, fraction));
+        let elapsed = started.elapsed().as_secs_f64();
+        let rate = (solid.step - first_step) as f64 * solid.p.len() as f64 / elapsed;
+        let msg = format!(
             "step {} t {:.3e} s cut {:.4} mm {:.2e} particle-steps/s",
             solid.step,
             solid.time,
             solid.time * vc * 1e3,
             rate
-        ));
+        );
+        if bar.is_hidden() {
+            if last_line.elapsed().as_secs_f64() >= log_every {
+                last_line = std::time::Instant::now();
+                let done = fraction - first_fraction;
+                let left = if done > 0.0 { elapsed / done * (1.0 - fraction) } else { f64::NAN };
+                eprintln!("{:5.1}% {msg}, {} left", 100.0 * fraction, hms(left));
+            }
+        } else {
+            bar.set_message(msg);
+        }
     }
+}
+
+/// A duration in seconds as h:mm:ss ("?" when unknown).
+fn hms(seconds: f64) -> String {
+    if !seconds.is_finite() || seconds < 0.0 {
+        return "?".into();
+    }
+    let s = seconds.round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
 fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode {
