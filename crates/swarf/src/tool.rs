@@ -38,6 +38,51 @@ pub struct Penetration {
     pub normal: Vector2<f64>,
 }
 
+/// A tool outline ready for point tests (see [`ToolGeometry::outline`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outline {
+    faces: [(Vector2<f64>, Vector2<f64>); 4],
+    arc_centre: Vector2<f64>,
+    edge_radius: f64,
+    rake_tangent: Vector2<f64>,
+    rake_direction: Vector2<f64>,
+    flank_tangent: Vector2<f64>,
+    flank_direction: Vector2<f64>,
+    corner_normal: Vector2<f64>,
+}
+
+impl Outline {
+    /// As [`ToolGeometry::penetration`].
+    #[inline]
+    pub fn penetration(&self, p: Vector2<f64>) -> Option<Penetration> {
+        let mut worst = (f64::NEG_INFINITY, Vector2::zeros());
+        for (q, n) in self.faces {
+            let s = (p - q).dot(&n);
+            if s >= 0.0 {
+                return None;
+            }
+            if s > worst.0 {
+                worst = (s, n);
+            }
+        }
+        // Below the rake tangent point and before the flank tangent point, the rounded edge
+        // replaces the corner of the two faces.
+        let below_rake = (p - self.rake_tangent).dot(&self.rake_direction) < 0.0;
+        let before_flank = (p - self.flank_tangent).dot(&self.flank_direction) < 0.0;
+        if below_rake && before_flank {
+            let d = p - self.arc_centre;
+            let r = d.norm();
+            let gap = r - self.edge_radius;
+            if gap >= 0.0 {
+                return None;
+            }
+            let normal = if r > 0.0 { d / r } else { self.corner_normal };
+            return Some(Penetration { gap, normal });
+        }
+        Some(Penetration { gap: worst.0, normal: worst.1 })
+    }
+}
+
 impl ToolGeometry {
     /// Outward normal of the rake face, (cos γ, sin γ).
     pub fn rake_normal(&self) -> Vector2<f64> {
@@ -84,33 +129,21 @@ impl ToolGeometry {
     /// The penetration of point `p` (in the tool's frame at t = 0) if it lies inside the
     /// outline, with the outward normal of the nearest feature (face or edge arc).
     pub fn penetration(&self, p: Vector2<f64>) -> Option<Penetration> {
-        let faces = self.faces();
-        let mut worst = (f64::NEG_INFINITY, Vector2::zeros());
-        for (q, n) in faces {
-            let s = (p - q).dot(&n);
-            if s >= 0.0 {
-                return None;
-            }
-            if s > worst.0 {
-                worst = (s, n);
-            }
+        self.outline().penetration(p)
+    }
+
+    /// The outline with its faces and the edge arc evaluated once, for testing many points.
+    pub fn outline(&self) -> Outline {
+        Outline {
+            faces: self.faces(),
+            arc_centre: self.arc_centre(),
+            edge_radius: self.edge_radius,
+            rake_tangent: self.rake_tangent(),
+            rake_direction: self.rake_direction(),
+            flank_tangent: self.flank_tangent(),
+            flank_direction: self.flank_direction(),
+            corner_normal: (self.rake_normal() + self.flank_normal()).normalize(),
         }
-        // Below the rake tangent point and before the flank tangent point, the rounded edge
-        // replaces the corner of the two faces.
-        let c = self.arc_centre();
-        let below_rake = (p - self.rake_tangent()).dot(&self.rake_direction()) < 0.0;
-        let before_flank = (p - self.flank_tangent()).dot(&self.flank_direction()) < 0.0;
-        if below_rake && before_flank {
-            let d = p - c;
-            let r = d.norm();
-            let gap = r - self.edge_radius;
-            if gap >= 0.0 {
-                return None;
-            }
-            let normal = if r > 0.0 { d / r } else { (self.rake_normal() + self.flank_normal()).normalize() };
-            return Some(Penetration { gap, normal });
-        }
-        Some(Penetration { gap: worst.0, normal: worst.1 })
     }
 
     /// Points on a square lattice of spacing `dx` inside the outline at t = 0 (the tool's
@@ -122,11 +155,12 @@ impl ToolGeometry {
         let hi = corners.iter().fold(Vector2::repeat(f64::NEG_INFINITY), |a, c| a.sup(c)) + Vector2::repeat(dx);
         let i0 = ((lo - origin) / dx).map(|v| v.floor() as i64);
         let i1 = ((hi - origin) / dx).map(|v| v.ceil() as i64);
+        let outline = self.outline();
         let mut out = Vec::new();
         for iy in i0.y..=i1.y {
             for ix in i0.x..=i1.x {
                 let p = origin + Vector2::new(ix as f64, iy as f64) * dx;
-                if self.penetration(p).is_some() {
+                if outline.penetration(p).is_some() {
                     out.push(p);
                 }
             }
@@ -166,7 +200,8 @@ impl ToolContact {
 impl ExternalForces for ToolContact {
     fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles) {
         let shift = self.displacement(t);
-        let (geo, vt, kappa, mu, eta) = (self.geometry, self.velocity, self.kappa, self.friction, self.heat_fraction);
+        let (geo, vt, kappa, mu, eta) =
+            (self.geometry.outline(), self.velocity, self.kappa, self.friction, self.heat_fraction);
         let mass = &state.mass;
         let rho = &state.rho;
         // Each particle writes its own entries and returns its penetration depth; the max
