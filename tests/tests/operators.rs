@@ -186,3 +186,34 @@ fn parallel_equals_sequential_bit_for_bit() {
     assert_eq!(seq, two);
     assert_eq!(seq, one);
 }
+
+#[test]
+fn split_lists_give_the_bits_of_the_whole_list() {
+    // Two "bodies": the left and the right half of a jittered square, with different k.
+    let c = cloud::<2>(17, 0.2, 5);
+    let kernel = CubicSpline::<2>::new(1.5 * c.dx);
+    let body = |i: usize| c.x[i].x < 0.1;
+    let mut search = NeighbourSearch::new(kernel.support_radius(), 0.3 * c.dx);
+    let (mut all, mut within, mut across) = (NeighbourList::new(), NeighbourList::new(), NeighbourList::new());
+    search.update(&c.x, &kernel, Par::Rayon, &mut all);
+    search.fill_where(&c.x, &kernel, Par::Rayon, &|i, j| body(i) == body(j), &mut within);
+    search.fill_where(&c.x, &kernel, Par::Seq, &|i, j| body(i) != body(j), &mut across);
+    assert_eq!(within.num_pairs() + across.num_pairs(), all.num_pairs());
+    assert!(across.num_pairs() > 0 && within.num_pairs() > 0);
+    for i in 0..c.x.len() {
+        assert!(within.neighbours(i).iter().all(|p| body(p.j()) == body(i)));
+        assert!(across.neighbours(i).iter().all(|p| body(p.j()) != body(i)));
+    }
+    let f: Vec<f64> = c.x.iter().map(|p| (2.0 * p.x).sin() + p.y * p.y).collect();
+    let k: Vec<f64> = c.x.iter().map(|p| if p.x < 0.1 { 88.0 } else { 7.3 }).collect();
+    let (mut whole, mut merged) = (vec![0.0; f.len()], vec![0.0; f.len()]);
+    brookshaw_div_k_grad(&f, &k, &c.vol, &all, Par::Rayon, &mut whole);
+    brookshaw_div_k_grad_merged(&f, &k, &c.vol, &within, &across, Par::Rayon, &mut merged);
+    assert_eq!(
+        whole.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        merged.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    // With an empty second list the merged form is the plain one.
+    brookshaw_div_k_grad_merged(&f, &k, &c.vol, &all, &NeighbourList::empty(f.len()), Par::Seq, &mut merged);
+    assert_eq!(whole, merged);
+}

@@ -50,10 +50,17 @@ impl<const D: usize> Default for Pair<D> {
 
 /// Every particle's neighbours inside the kernel support, the particle itself excluded, in
 /// compressed rows: the neighbours of `i` are `pairs[offsets[i]..offsets[i + 1]]`.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct NeighbourList<const D: usize> {
     offsets: Vec<usize>,
     pairs: Vec<Pair<D>>,
+}
+
+impl<const D: usize> Default for NeighbourList<D> {
+    /// The empty list of [`new`](Self::new).
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl<const D: usize> NeighbourList<D> {
@@ -85,6 +92,10 @@ impl<const D: usize> NeighbourList<D> {
     /// All pairs, row after row.
     pub fn pairs(&self) -> &[Pair<D>] {
         &self.pairs
+    }
+    /// A list of `n` particles with no neighbours.
+    pub fn empty(n: usize) -> Self {
+        Self { offsets: vec![0; n + 1], pairs: Vec::new() }
     }
     /// Builds a list from explicit rows (for tests and for codes with their own search).
     /// The geometry of each pair is computed from `x` and `kernel`.
@@ -299,12 +310,34 @@ impl<const D: usize> NeighbourSearch<D> {
     /// Fills `out` with the neighbours of every particle at positions `x` and their
     /// geometry under `kernel`. Returns true when the candidate list was rebuilt.
     pub fn update<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) -> bool {
+        let rebuilt = self.prepare(x, par);
+        self.filter(x, kernel, par, &|_, _| true, out);
+        rebuilt
+    }
+
+    /// Makes the candidates valid for positions `x`, rebuilding them when some particle
+    /// has moved half the skin. Returns true when they were rebuilt.
+    pub fn prepare(&mut self, x: &[Vector<D>], par: Par) -> bool {
         let rebuilt = self.needs_rebuild(x, par);
         if rebuilt {
             self.build_candidates(x, par);
         }
-        self.filter(x, kernel, par, out);
         rebuilt
+    }
+
+    /// Fills `out` with the neighbours j of each particle i at positions `x` for which
+    /// `keep(i, j)` holds (for example the pairs within one body, or those between two),
+    /// in the order and with the bits of [`update`](Self::update). Call
+    /// [`prepare`](Self::prepare) with the same `x` first.
+    pub fn fill_where<K: Kernel<D>>(
+        &mut self,
+        x: &[Vector<D>],
+        kernel: &K,
+        par: Par,
+        keep: &(impl Fn(usize, usize) -> bool + Sync),
+        out: &mut NeighbourList<D>,
+    ) {
+        self.filter(x, kernel, par, keep, out);
     }
 
     /// The cell order of the last build: particles sorted by cell, each cell in index order.
@@ -363,14 +396,23 @@ impl<const D: usize> NeighbourSearch<D> {
         self.builds += 1;
     }
 
-    fn filter<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) {
+    fn filter<K: Kernel<D>>(
+        &mut self,
+        x: &[Vector<D>],
+        kernel: &K,
+        par: Par,
+        keep: &(impl Fn(usize, usize) -> bool + Sync),
+        out: &mut NeighbourList<D>,
+    ) {
         let n = x.len();
+        assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
         let r2 = self.radius * self.radius;
         let (cand, offs) = (&self.cand, &self.cand_offsets);
         let row = |i: usize| &cand[offs[i]..offs[i + 1]];
         for_each_mut(&mut self.counts, par, |i, count| {
             let xi = x[i];
-            *count = row(i).iter().filter(|&&j| (x[j as usize] - xi).norm_squared() < r2).count();
+            *count =
+                row(i).iter().filter(|&&j| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize)).count();
         });
         prefix_sum(&self.counts, &mut out.offsets);
         out.pairs.resize(out.offsets[n], Pair::default());
@@ -378,7 +420,7 @@ impl<const D: usize> NeighbourSearch<D> {
             let xi = x[i];
             let mut k = 0;
             for &j in row(i) {
-                if (x[j as usize] - xi).norm_squared() < r2 {
+                if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
                     dst[k] = pair_geometry(x, i, j as usize, kernel);
                     k += 1;
                 }

@@ -49,3 +49,48 @@ pub fn brookshaw_div_k_grad<const D: usize>(
         *o = 2.0 * s;
     });
 }
+
+/// As [`brookshaw_div_k_grad`] over the union of the rows of `a` and `b` (lists with no pair
+/// in common, for example the pairs within each body and those between bodies), summed
+/// in increasing neighbour index: the bits of the same sum over one merged list.
+#[allow(clippy::too_many_arguments)]
+pub fn brookshaw_div_k_grad_merged<const D: usize>(
+    phi: &[f64],
+    k: &[f64],
+    vol: &[f64],
+    a: &NeighbourList<D>,
+    b: &NeighbourList<D>,
+    par: Par,
+    out: &mut [f64],
+) {
+    check_lengths(phi.len(), vol.len(), out.len(), a);
+    check_lengths(phi.len(), vol.len(), out.len(), b);
+    assert_eq!(k.len(), a.len(), "one conductivity per particle");
+    for_each_mut(out, par, |i, o| {
+        let (phi_i, k_i) = (phi[i], k[i]);
+        let term = |p: &swarf_kernel::Pair<D>| {
+            let j = p.j();
+            vol[j] * harmonic_mean(k_i, k[j]) * (phi[j] - phi_i) * p.f
+        };
+        let (ra, rb) = (a.neighbours(i), b.neighbours(i));
+        let mut s = 0.0;
+        if rb.is_empty() {
+            for p in ra {
+                s += term(p);
+            }
+        } else {
+            let (mut x, mut y) = (0, 0);
+            while x < ra.len() || y < rb.len() {
+                let take_a = y == rb.len() || (x < ra.len() && ra[x].j < rb[y].j);
+                let p = if take_a { &ra[x] } else { &rb[y] };
+                if take_a {
+                    x += 1;
+                } else {
+                    y += 1;
+                }
+                s += term(p);
+            }
+        }
+        *o = 2.0 * s;
+    });
+}

@@ -2,8 +2,8 @@
 
 use swarf_kernel::{NeighbourList, Par, Vector};
 use swarf_ops::{
-    FmfsCorrection, Renormalisation, brookshaw_div_k_grad, corrected_gradient, fmfs_laplacian, surface_indicator,
-    surface_refined,
+    FmfsCorrection, Renormalisation, brookshaw_div_k_grad_merged, corrected_gradient, fmfs_laplacian,
+    surface_indicator, surface_refined,
 };
 
 /// Which Laplacian a particle set uses (`thermal.md`).
@@ -43,6 +43,8 @@ pub struct Conduction<const D: usize> {
     seam: Vec<bool>,
     grad: Vec<Vector<D>>,
     lap: Vec<f64>,
+    /// A list with no pairs, for one body.
+    no_pairs: NeighbourList<D>,
 }
 
 impl<const D: usize> Conduction<D> {
@@ -61,6 +63,7 @@ impl<const D: usize> Conduction<D> {
             seam: Vec::new(),
             grad: Vec::new(),
             lap: Vec::new(),
+            no_pairs: NeighbourList::new(),
         }
     }
 
@@ -116,27 +119,34 @@ impl<const D: usize> Conduction<D> {
         par: Par,
         out: &mut [f64],
     ) {
-        self.div_k_grad_bodies(model, t, k, vol, nl, nl, par, out);
+        let mut none = std::mem::take(&mut self.no_pairs);
+        if none.len() != nl.len() {
+            none = NeighbourList::empty(nl.len());
+        }
+        self.div_k_grad_bodies(model, t, k, vol, nl, &none, par, out);
+        self.no_pairs = none;
     }
 
-    /// Writes ∇·(k∇T) [W m⁻³] into `out` for particles of several bodies: `nl_all` holds
-    /// every pair (heat crosses between bodies through Brookshaw's harmonic-mean form),
-    /// `nl_body` the pairs within one body (λ, and FMFS, which is used only at particles
-    /// with no neighbour in another body). [`update_geometry`](Self::update_geometry) must
-    /// have been given `nl_body`.
+    /// Writes ∇·(k∇T) [W m⁻³] into `out` for particles of several bodies: `nl_body` holds
+    /// the pairs within one body (λ, and FMFS, which is used only at particles with no
+    /// neighbour in another body), `nl_cross` the pairs between bodies (heat crosses through
+    /// Brookshaw's harmonic-mean form, summed with the body pairs in neighbour order).
+    /// [`update_geometry`](Self::update_geometry) must have been given `nl_body`.
+    #[allow(clippy::too_many_arguments)]
     pub fn div_k_grad_bodies(
         &mut self,
         model: ThermalModel,
         t: &[f64],
         k: &[f64],
         vol: &[f64],
-        nl_all: &NeighbourList<D>,
         nl_body: &NeighbourList<D>,
+        nl_cross: &NeighbourList<D>,
         par: Par,
         out: &mut [f64],
     ) {
-        brookshaw_div_k_grad(t, k, vol, nl_all, par, out);
-        let nl = nl_all;
+        brookshaw_div_k_grad_merged(t, k, vol, nl_body, nl_cross, par, out);
+        // Below, every row read is of a particle with no pair in `nl_cross`.
+        let nl = nl_body;
         if model == ThermalModel::Enhanced {
             corrected_gradient(t, vol, nl_body, &self.rl, par, &mut self.grad);
             fmfs_laplacian(t, &self.grad, vol, nl_body, &self.fm, par, &mut self.lap);
@@ -153,7 +163,7 @@ impl<const D: usize> Conduction<D> {
             self.fmfs_eligible.extend((0..out.len()).map(|i| {
                 self.fm.is_well_conditioned(i)
                     && !surface[i]
-                    && nl.neighbours(i).len() == nl_body.neighbours(i).len()
+                    && nl_cross.neighbours(i).is_empty()
                     && nl.neighbours(i).iter().all(|p| k[p.j()] == k[i] && !open(p.j()))
             }));
             // Held (Dirichlet) particles do not widen the band: their temperature is given,

@@ -152,8 +152,9 @@ pub struct Thermal {
     pub(crate) t_half: Vec<f64>,
     search: Option<NeighbourSearch<2>>,
     kernel: CubicSpline<2>,
-    nl_all: NeighbourList<2>,
+    /// Pairs within one body, and between the bodies (the few near the contact).
     nl_body: NeighbourList<2>,
+    nl_cross: NeighbourList<2>,
 }
 
 impl Thermal {
@@ -194,8 +195,8 @@ impl Thermal {
             t_half: p.temp.clone(),
             search: None,
             kernel: CubicSpline::new(h),
-            nl_all: NeighbourList::new(),
             nl_body: NeighbourList::new(),
+            nl_cross: NeighbourList::new(),
         };
         s.audit.initial_thermal = s.thermal_energy(p);
         s.audit.thermal = s.audit.initial_thermal;
@@ -329,21 +330,25 @@ impl Thermal {
             for k in 0..tool.x0.len() {
                 self.x[n + k] = tool.position(k, t);
             }
-            search.update(&self.x, &self.kernel, Par::Rayon, &mut self.nl_all);
-            self.nl_body.retain_from(&self.nl_all, |i, pr| (i < n) == (pr.j() < n));
+            search.prepare(&self.x, Par::Rayon);
+            search.fill_where(&self.x, &self.kernel, Par::Rayon, &|i, j| (i < n) == (j < n), &mut self.nl_body);
+            search.fill_where(&self.x, &self.kernel, Par::Rayon, &|i, j| (i < n) != (j < n), &mut self.nl_cross);
             true
         } else {
+            if self.nl_cross.len() != n {
+                self.nl_cross = NeighbourList::empty(n);
+            }
             false
         };
-        let (nl_all, nl_body) = if two_bodies { (&self.nl_all, &self.nl_body) } else { (nl, nl) };
+        let (nl_body, nl_cross) = if two_bodies { (&self.nl_body, &self.nl_cross) } else { (nl, &self.nl_cross) };
         self.cond.update_geometry(&self.vol, nl_body, model == ThermalModel::Enhanced, Par::Rayon);
         self.cond.div_k_grad_bodies(
             model,
             &self.t_half,
             &self.k,
             &self.vol,
-            nl_all,
             nl_body,
+            nl_cross,
             Par::Rayon,
             &mut self.cond_rate,
         );
@@ -351,8 +356,7 @@ impl Thermal {
         self.surface.extend_from_slice(self.cond.surface());
         for i in 0..self.open.len() {
             // Open: a surface particle that is neither held nor touching the other body.
-            let touching =
-                (i < n && p.f_ext[i] != Vector2::zeros()) || nl_all.neighbours(i).len() != nl_body.neighbours(i).len();
+            let touching = (i < n && p.f_ext[i] != Vector2::zeros()) || !nl_cross.neighbours(i).is_empty();
             self.open[i] = self.cond.surface()[i] && !self.held[i] && !touching;
         }
         self.loss_rate.iter_mut().for_each(|r| *r = 0.0);
