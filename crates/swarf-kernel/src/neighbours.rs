@@ -122,6 +122,16 @@ impl<const D: usize> NeighbourList<D> {
         }
     }
 
+    /// Appends the rows of `other` after the last row of `self`, with every neighbour index
+    /// raised by `shift` (for example a second body's own pairs, numbered after the first
+    /// body's particles).
+    pub fn append_rows_shifted(&mut self, other: &NeighbourList<D>, shift: usize) {
+        let base = self.pairs.len();
+        let shift = u32::try_from(shift).expect("indices fit in u32");
+        self.offsets.extend(other.offsets[1..].iter().map(|o| base + o));
+        self.pairs.extend(other.pairs.iter().map(|p| Pair { j: p.j + shift, ..*p }));
+    }
+
     /// Heap bytes held.
     pub fn heap_bytes(&self) -> usize {
         self.offsets.capacity() * size_of::<usize>() + self.pairs.capacity() * size_of::<Pair<D>>()
@@ -546,6 +556,24 @@ mod tests {
         ) {
             check_against_brute_force::<1>(&cloud::<1>(&pts), h, 0.0);
         }
+    }
+
+    #[test]
+    fn appended_rows_equal_a_search_over_both_sets() {
+        // Two separated clusters: searching both at once gives the first cluster's rows,
+        // then the second's with its indices shifted.
+        let a: Vec<Vector<2>> = (0..30).map(|k| Vector::<2>::new((k % 6) as f64, (k / 6) as f64) * 0.1).collect();
+        let b: Vec<Vector<2>> =
+            (0..20).map(|k| Vector::<2>::new(5.0 + (k % 5) as f64 * 0.1, (k / 5) as f64 * 0.1)).collect();
+        let kernel = CubicSpline::<2>::new(0.15);
+        let both: Vec<Vector<2>> = a.iter().chain(&b).copied().collect();
+        let (mut whole, mut first, mut second) = (NeighbourList::new(), NeighbourList::new(), NeighbourList::new());
+        NeighbourSearch::new(kernel.support_radius(), 0.0).update(&both, &kernel, Par::Seq, &mut whole);
+        NeighbourSearch::new(kernel.support_radius(), 0.0).update(&a, &kernel, Par::Seq, &mut first);
+        NeighbourSearch::new(kernel.support_radius(), 0.0).update(&b, &kernel, Par::Seq, &mut second);
+        first.append_rows_shifted(&second, a.len());
+        assert_eq!(first, whole);
+        assert!(whole.num_pairs() > 0);
     }
 
     #[test]

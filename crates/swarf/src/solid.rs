@@ -372,7 +372,7 @@ impl Solid {
         self.dt = self.dt.min(th.step_limit(m.elastic.density));
         self.conduction_every = th.conduction_interval(m.elastic.density, self.dt);
         // Rates at t = 0 for the first predictor, from the neighbours of `new`.
-        self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, 0.0, true);
+        self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &mut self.nl, 0.0, true);
         self.thermal = Some(th);
         self.adiabatic = false;
         self
@@ -473,7 +473,8 @@ impl Solid {
         &self.kernel
     }
 
-    /// The neighbour list of the last rate evaluation (half-step positions).
+    /// The neighbour list of the last rate evaluation (half-step positions); rows beyond
+    /// the workpiece's, if any, are the tool's (the thermal model appends them).
     pub fn neighbours(&self) -> &NeighbourList<2> {
         &self.nl
     }
@@ -566,7 +567,7 @@ impl Solid {
         lap(clock, &mut self.times.momentum);
         if let Some(th) = self.thermal.as_mut() {
             let refresh = self.step % self.conduction_every == 0;
-            self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &self.nl, t, refresh);
+            self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &mut self.nl, t, refresh);
         }
         lap(clock, &mut self.times.thermal);
         rebuilt
@@ -834,7 +835,9 @@ impl Solid {
 
     /// The smallest distance between two neighbouring particles of the last step [m].
     pub fn min_pair_distance(&self) -> f64 {
-        self.nl.pairs().iter().map(|p| p.r).fold(f64::INFINITY, f64::min)
+        // The workpiece's rows (after a thermal refresh the tool's follow them).
+        let end = self.nl.offsets()[self.p.len()];
+        self.nl.pairs()[..end].iter().map(|p| p.r).fold(f64::INFINITY, f64::min)
     }
 }
 

@@ -150,10 +150,13 @@ pub struct Thermal {
     surface: Vec<bool>,
     /// Temperatures at the half step [K].
     pub(crate) t_half: Vec<f64>,
+    /// The search over both bodies (for the pairs between them) and over the tool alone.
     search: Option<NeighbourSearch<2>>,
+    tool_search: Option<NeighbourSearch<2>>,
     kernel: CubicSpline<2>,
-    /// Pairs within one body, and between the bodies (the few near the contact).
-    nl_body: NeighbourList<2>,
+    /// The tool's own pairs (tool indices), and the pairs between the bodies (the few
+    /// near the contact). The workpiece's own pairs are the solid's list.
+    tool_rows: NeighbourList<2>,
     nl_cross: NeighbourList<2>,
 }
 
@@ -194,8 +197,9 @@ impl Thermal {
             surface: vec![false; n],
             t_half: p.temp.clone(),
             search: None,
+            tool_search: None,
             kernel: CubicSpline::new(h),
-            nl_body: NeighbourList::new(),
+            tool_rows: NeighbourList::new(),
             nl_cross: NeighbourList::new(),
         };
         s.audit.initial_thermal = s.thermal_energy(p);
@@ -227,6 +231,7 @@ impl Thermal {
         self.loss_rate.extend(std::iter::repeat_n(0.0, nt));
         self.t_half.extend_from_slice(&tool.temp);
         self.search = Some(NeighbourSearch::new(self.kernel.support_radius(), skin));
+        self.tool_search = Some(NeighbourSearch::new(self.kernel.support_radius(), skin));
         self.tool = Some(tool);
         self.audit.initial_thermal = self.thermal_energy(p);
         self.audit.thermal = self.audit.initial_thermal;
@@ -275,7 +280,8 @@ impl Thermal {
     }
 
     /// dT/dt at the half step (time `t`) from the half-step positions `xh`, volumes `vol`,
-    /// densities `rho` and the workpiece's neighbour list `nl`; returns (surface power,
+    /// densities `rho` and the workpiece's neighbour list `nl` (with a tool, a refresh
+    /// appends the tool's own rows to it); returns (surface power,
     /// held power) [W m⁻¹]. With `refresh` the conduction term, the surface flags and the
     /// surface losses are evaluated anew; otherwise those of the last refresh are reused
     /// and only the sources and the held power follow the current state.
@@ -286,7 +292,7 @@ impl Thermal {
         xh: &[Vector2<f64>],
         vol: &[f64],
         rho: &[f64],
-        nl: &NeighbourList<2>,
+        nl: &mut NeighbourList<2>,
         t: f64,
         refresh: bool,
     ) -> (f64, f64) {
@@ -322,25 +328,26 @@ impl Thermal {
 
     /// Conduction ∇·(k∇T) at the half-step temperatures, the surface flags, and the
     /// surface losses of the open particles.
-    fn refresh_conduction(&mut self, p: &Particles, xh: &[Vector2<f64>], nl: &NeighbourList<2>, t: f64) {
+    fn refresh_conduction(&mut self, p: &Particles, xh: &[Vector2<f64>], nl: &mut NeighbourList<2>, t: f64) {
         let model = self.setup.model;
         let n = self.n_work;
-        let two_bodies = if let (Some(tool), Some(search)) = (&self.tool, self.search.as_mut()) {
+        if let (Some(tool), Some(search), Some(tool_search)) =
+            (&self.tool, self.search.as_mut(), self.tool_search.as_mut())
+        {
             self.x[..n].copy_from_slice(xh);
             for k in 0..tool.x0.len() {
                 self.x[n + k] = tool.position(k, t);
             }
             search.prepare(&self.x, Par::Rayon);
-            search.fill_where(&self.x, &self.kernel, Par::Rayon, &|i, j| (i < n) == (j < n), &mut self.nl_body);
             search.fill_where(&self.x, &self.kernel, Par::Rayon, &|i, j| (i < n) != (j < n), &mut self.nl_cross);
-            true
-        } else {
-            if self.nl_cross.len() != n {
-                self.nl_cross = NeighbourList::empty(n);
-            }
-            false
-        };
-        let (nl_body, nl_cross) = if two_bodies { (&self.nl_body, &self.nl_cross) } else { (nl, &self.nl_cross) };
+            // The pairs within the tool, after the workpiece's rows of the solid's list
+            // (the same positions, so the same pairs and bits as a search over both).
+            tool_search.update(&self.x[n..], &self.kernel, Par::Rayon, &mut self.tool_rows);
+            nl.append_rows_shifted(&self.tool_rows, n);
+        } else if self.nl_cross.len() != n {
+            self.nl_cross = NeighbourList::empty(n);
+        }
+        let (nl_body, nl_cross) = (&*nl, &self.nl_cross);
         self.cond.update_geometry(&self.vol, nl_body, model == ThermalModel::Enhanced, Par::Rayon);
         self.cond.div_k_grad_bodies(
             model,
