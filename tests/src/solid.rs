@@ -390,9 +390,9 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
         for i in 0..solid.p.len() {
             for pr in solid.neighbours().neighbours(i) {
                 if ring(&solid, i) == ring(&solid, pr.j()) {
-                    min_pair = min_pair.min(pr.r);
+                    min_pair = min_pair.min(pr.r());
                 } else {
-                    min_cross = min_cross.min(pr.r);
+                    min_cross = min_cross.min(pr.r());
                 }
             }
         }

@@ -14,8 +14,6 @@ use crate::{Kernel, Vector};
 pub struct Pair<const D: usize> {
     /// r_ji = x_j − x_i [m].
     pub rji: Vector<D>,
-    /// r = |r_ji| [m].
-    pub r: f64,
     /// W(r) [m⁻ᵈ].
     pub w: f64,
     /// F(r) = −W'(r)/r ≥ 0 [m⁻ᵈ⁻²], so that ∇W_ij = F r_ji.
@@ -25,6 +23,12 @@ pub struct Pair<const D: usize> {
 }
 
 impl<const D: usize> Pair<D> {
+    /// r = |r_ji| [m] (recomputed: the pair is 40 bytes rather than 48; the same bits as
+    /// the distance the kernel was evaluated at).
+    #[inline]
+    pub fn r(&self) -> f64 {
+        self.rji.norm()
+    }
     /// ∇W_ij = ∇_{x_i} W(|x_i − x_j|) = F r_ji [m⁻ᵈ⁻¹]; it points from i towards j.
     #[inline]
     pub fn grad_w(&self) -> Vector<D> {
@@ -33,7 +37,8 @@ impl<const D: usize> Pair<D> {
     /// The unit vector e = r_ji / r from i to j; zero for coincident particles.
     #[inline]
     pub fn e(&self) -> Vector<D> {
-        if self.r > 0.0 { self.rji / self.r } else { Vector::<D>::zeros() }
+        let r = self.r();
+        if r > 0.0 { self.rji / r } else { Vector::<D>::zeros() }
     }
     /// The neighbour's index as `usize`.
     #[inline]
@@ -44,7 +49,7 @@ impl<const D: usize> Pair<D> {
 
 impl<const D: usize> Default for Pair<D> {
     fn default() -> Self {
-        Self { rji: Vector::<D>::zeros(), r: 0.0, w: 0.0, f: 0.0, j: 0 }
+        Self { rji: Vector::<D>::zeros(), w: 0.0, f: 0.0, j: 0 }
     }
 }
 
@@ -142,7 +147,7 @@ impl<const D: usize> NeighbourList<D> {
 fn pair_geometry<const D: usize, K: Kernel<D>>(x: &[Vector<D>], i: usize, j: usize, kernel: &K) -> Pair<D> {
     let rji = x[j] - x[i];
     let r = rji.norm();
-    Pair { rji, r, w: kernel.w(r), f: kernel.f(r), j: j as u32 }
+    Pair { rji, w: kernel.w(r), f: kernel.f(r), j: j as u32 }
 }
 
 /// A uniform grid of cells with the particles sorted by cell.
@@ -490,8 +495,8 @@ mod tests {
         for i in 0..x.len() {
             for p in nl.neighbours(i) {
                 assert_eq!(p.rji, x[p.j()] - x[i]);
-                assert_eq!(p.w, kernel.w(p.r));
-                assert_eq!(p.f, kernel.f(p.r));
+                assert_eq!(p.w, kernel.w(p.r()));
+                assert_eq!(p.f, kernel.f(p.r()));
             }
         }
     }

@@ -135,7 +135,8 @@ fn correction<const D: usize>(
     let mut nn = [[0.0; NMAX]; 3];
     let mut qq = [[0.0; NMAX]; 3];
     for pr in nl.neighbours(i) {
-        if pr.r == 0.0 {
+        let r = pr.r();
+        if r == 0.0 {
             continue;
         }
         let x = pr.rji;
@@ -144,7 +145,7 @@ fn correction<const D: usize>(
         for (p, &(s, t)) in pairs.iter().enumerate() {
             xx[p] = x[s] * x[t];
         }
-        let inv_r = 1.0 / pr.r;
+        let inv_r = 1.0 / r;
         for p in 0..n {
             let w = vf * xx[p];
             for q in p..n {
@@ -213,11 +214,12 @@ pub fn fmfs_laplacian<const D: usize>(
         let (phi_i, g_i, gg) = (phi[i], grad[i], fm.get(i).g);
         let mut s = 0.0;
         for p in nl.neighbours(i) {
-            if p.r == 0.0 {
+            let r = p.r();
+            if r == 0.0 {
                 continue;
             }
             let x = p.rji;
-            let proj = x.dot(&(gg * x)) / (p.r * p.r);
+            let proj = x.dot(&(gg * x)) / (r * r);
             s += vol[p.j()] * p.f * (phi[p.j()] - phi_i - x.dot(&g_i)) * proj;
         }
         *o = 2.0 * s;

@@ -162,7 +162,8 @@ pub fn surface_refined<const D: usize>(
         }
         let n = nu / norm;
         let blocked = nl.neighbours(i).iter().any(|p| {
-            let r2 = p.r * p.r;
+            let r = p.r();
+            let r2 = r * r;
             if r2 < sqrt2h2 {
                 let along = p.rji.dot(&n);
                 // Angle below 45°: the along-normal part exceeds the across part.

@@ -642,7 +642,7 @@ impl Solid {
                 // Artificial viscosity where the pair approaches: v_ij · x_ij < 0. Without a
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
                 let vx = (-vij.dot(&pr.rji)).min(0.0);
-                let mu = h * vx / (pr.r * pr.r + eta2h2);
+                let mu = h * vx / (pr.rji.norm_squared() + eta2h2);
                 let cbar = 0.5 * (ki.c + kj.c);
                 let rbar = 0.5 * (rho_i + rhoh[j]);
                 let pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
@@ -837,7 +837,7 @@ impl Solid {
     pub fn min_pair_distance(&self) -> f64 {
         // The workpiece's rows (after a thermal refresh the tool's follow them).
         let end = self.nl.offsets()[self.p.len()];
-        self.nl.pairs()[..end].iter().map(|p| p.r).fold(f64::INFINITY, f64::min)
+        self.nl.pairs()[..end].iter().map(|p| p.r()).fold(f64::INFINITY, f64::min)
     }
 }
 
