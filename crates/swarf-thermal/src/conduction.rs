@@ -1,6 +1,6 @@
 //! The conduction rate ∇·(k∇T) of a particle set under either thermal model.
 
-use swarf_kernel::{NeighbourList, Par, Vector};
+use swarf_kernel::{NeighbourList, Par, Vector, for_each_mut};
 use swarf_ops::{
     FmfsCorrection, Renormalisation, brookshaw_div_k_grad_merged, corrected_gradient, fmfs_laplacian,
     surface_indicator, surface_refined,
@@ -159,22 +159,23 @@ impl<const D: usize> Conduction<D> {
             // support, where Brookshaw is inaccurate; so that the seam with FMFS lies against
             // Brookshaw particles of complete support (where Brookshaw is second order on a
             // regular lattice), the band also takes every particle with a neighbour in it.
-            self.fmfs_eligible.clear();
-            self.fmfs_eligible.extend((0..out.len()).map(|i| {
-                self.fm.is_well_conditioned(i)
+            let n = out.len();
+            let (fm, eligible, used, seam) = (&self.fm, &mut self.fmfs_eligible, &mut self.fmfs_used, &mut self.seam);
+            eligible.resize(n, false);
+            for_each_mut(eligible, par, |i, e| {
+                *e = fm.is_well_conditioned(i)
                     && !surface[i]
                     && nl_cross.neighbours(i).is_empty()
-                    && nl.neighbours(i).iter().all(|p| k[p.j()] == k[i] && !open(p.j()))
-            }));
+                    && nl.neighbours(i).iter().all(|p| k[p.j()] == k[i] && !open(p.j()));
+            });
             // Held (Dirichlet) particles do not widen the band: their temperature is given,
             // and FMFS beside them keeps its second order.
-            let eligible = &self.fmfs_eligible;
             let is_held = |j: usize| held.get(j).copied().unwrap_or(false);
-            self.fmfs_used.clear();
-            self.fmfs_used.extend(
-                (0..out.len())
-                    .map(|i| eligible[i] && nl.neighbours(i).iter().all(|p| eligible[p.j()] || is_held(p.j()))),
-            );
+            used.resize(n, false);
+            let elig = &*eligible;
+            for_each_mut(used, par, |i, u| {
+                *u = elig[i] && nl.neighbours(i).iter().all(|p| elig[p.j()] || is_held(p.j()));
+            });
             // FMFS is not in flux form: where it replaces Brookshaw (which conserves heat
             // pairwise) the total Σ V_i ∇·(k∇T)_i picks up Σ V_i (F_i − B_i), a leak of the
             // order of the truncation error. Return it through the FMFS particles that border
@@ -182,19 +183,23 @@ impl<const D: usize> Conduction<D> {
             // conduction conserves heat to round-off. Particles next to a held (Dirichlet)
             // particle take no part: the heat a Dirichlet layer removes is counted by its
             // reset, and Brookshaw's value there is the inaccurate one.
-            let used = &self.fmfs_used;
-            let near_held = |i: usize| nl.neighbours(i).iter().any(|p| held.get(p.j()).copied().unwrap_or(false));
-            self.seam.clear();
-            self.seam.resize(out.len(), false);
+            let used = &*used;
+            // `counted` (in the eligibility buffer, no longer needed): FMFS particles away
+            // from held ones; the seam: those of them with a Brookshaw neighbour.
+            let counted = eligible;
+            for_each_mut(counted, par, |i, c| *c = used[i] && !nl.neighbours(i).iter().any(|p| is_held(p.j())));
+            let counted = &*counted;
+            seam.resize(n, false);
+            for_each_mut(seam, par, |i, s| *s = counted[i] && nl.neighbours(i).iter().any(|p| !used[p.j()]));
+            // The sums in index order, serially.
             let mut imbalance = 0.0;
             let mut seam_vol = 0.0;
-            for i in 0..out.len() {
+            for i in 0..n {
                 if used[i] {
                     let f = k[i] * self.lap[i];
-                    if !near_held(i) {
+                    if counted[i] {
                         imbalance += vol[i] * (f - out[i]);
-                        if nl.neighbours(i).iter().any(|p| !used[p.j()]) {
-                            self.seam[i] = true;
+                        if seam[i] {
                             seam_vol += vol[i];
                         }
                     }
