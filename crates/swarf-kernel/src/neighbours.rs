@@ -290,6 +290,8 @@ pub struct NeighbourSearch<const D: usize> {
     cand_offsets: Vec<usize>,
     cand: Vec<u32>,
     counts: Vec<usize>,
+    /// Per particle: how many candidates the last filter kept, and which (bit b: the b-th).
+    kept: Vec<(usize, u64)>,
     x_ref: Vec<Vector<D>>,
     builds: usize,
 }
@@ -307,6 +309,7 @@ impl<const D: usize> NeighbourSearch<D> {
             cand_offsets: vec![0],
             cand: Vec::new(),
             counts: Vec::new(),
+            kept: Vec::new(),
             x_ref: Vec::new(),
             builds: 0,
         }
@@ -393,7 +396,7 @@ impl<const D: usize> NeighbourSearch<D> {
             });
             *count = c;
         });
-        prefix_sum(&self.counts, &mut self.cand_offsets);
+        prefix_sum(self.counts.iter().copied(), &mut self.cand_offsets);
         self.cand.resize(self.cand_offsets[n], 0);
         for_each_row_mut(&self.cand_offsets, &mut self.cand, par, &|i, row: &mut [u32]| {
             let xi = x[i];
@@ -424,32 +427,55 @@ impl<const D: usize> NeighbourSearch<D> {
         let r2 = self.radius * self.radius;
         let (cand, offs) = (&self.cand, &self.cand_offsets);
         let row = |i: usize| &cand[offs[i]..offs[i + 1]];
-        for_each_mut(&mut self.counts, par, |i, count| {
+        // Pass one: which candidates are kept, as a bit mask for rows of at most 64
+        // candidates (nearly all), so that pass two forms the pairs without testing again.
+        self.kept.resize(n, (0, 0));
+        for_each_mut(&mut self.kept, par, |i, (count, mask)| {
             let xi = x[i];
-            *count =
-                row(i).iter().filter(|&&j| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize)).count();
+            let r = row(i);
+            let inside = |j: u32| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize);
+            if r.len() <= 64 {
+                let mut m = 0u64;
+                for (b, &j) in r.iter().enumerate() {
+                    m |= u64::from(inside(j)) << b;
+                }
+                (*count, *mask) = (m.count_ones() as usize, m);
+            } else {
+                (*count, *mask) = (r.iter().filter(|&&j| inside(j)).count(), 0);
+            }
         });
-        prefix_sum(&self.counts, &mut out.offsets);
+        prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
         out.pairs.resize(out.offsets[n], Pair::default());
+        let kept = &self.kept;
         for_each_row_mut(&out.offsets, &mut out.pairs, par, &|i, dst: &mut [Pair<D>]| {
-            let xi = x[i];
-            let mut k = 0;
-            for &j in row(i) {
-                if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
-                    dst[k] = pair_geometry(x, i, j as usize, kernel);
-                    k += 1;
+            let r = row(i);
+            if r.len() <= 64 {
+                let mut m = kept[i].1;
+                for d in dst.iter_mut() {
+                    let b = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    *d = pair_geometry(x, i, r[b] as usize, kernel);
+                }
+            } else {
+                let xi = x[i];
+                let mut k = 0;
+                for &j in r {
+                    if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
+                        dst[k] = pair_geometry(x, i, j as usize, kernel);
+                        k += 1;
+                    }
                 }
             }
         });
     }
 }
 
-fn prefix_sum(counts: &[usize], offsets: &mut Vec<usize>) {
+fn prefix_sum(counts: impl ExactSizeIterator<Item = usize>, offsets: &mut Vec<usize>) {
     offsets.clear();
     offsets.reserve(counts.len() + 1);
     offsets.push(0);
     let mut acc = 0;
-    for &c in counts {
+    for c in counts {
         acc += c;
         offsets.push(acc);
     }
@@ -561,6 +587,15 @@ mod tests {
         ) {
             check_against_brute_force::<1>(&cloud::<1>(&pts), h, 0.0);
         }
+    }
+
+    #[test]
+    fn rows_longer_than_a_mask_match_brute_force() {
+        // h = 3 Δx: about 110 neighbours per particle, beyond the 64-bit mask of the filter.
+        let x: Vec<Vector<2>> =
+            (0..30 * 30).map(|k| Vector::<2>::new((k % 30) as f64, (k / 30) as f64) * 0.01).collect();
+        check_against_brute_force::<2>(&x, 0.03, 0.002);
+        check_against_brute_force::<2>(&x, 0.012, 0.002);
     }
 
     #[test]
