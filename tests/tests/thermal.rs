@@ -158,3 +158,21 @@ fn fast_thermal_suites_pass() {
     let failed: Vec<_> = r.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
     assert!(failed.is_empty(), "{failed:?}");
 }
+
+#[test]
+fn the_enhanced_models_brookshaw_band_is_two_supports_deep() {
+    // h = 1.5 Δx: the support reaches two layers in, so the band is the surface layer, the
+    // two layers with a surface neighbour, and the two layers beside those: five in all.
+    let n = 24;
+    let (x, dx) = perturbed_square(n, 0.0, 0);
+    let (nl, vol, mut c) = conduction(&x, dx);
+    let t: Vec<f64> = x.iter().map(|p| 1.0 + p.x * p.y).collect();
+    let k = vec![1.0; x.len()];
+    let mut out = vec![0.0; x.len()];
+    c.div_k_grad(ThermalModel::Enhanced, &t, &k, &vol, &nl, Par::Rayon, &mut out);
+    for i in 0..x.len() {
+        let (ix, iy) = (i % n, i / n);
+        let depth = ix.min(iy).min(n - 1 - ix).min(n - 1 - iy);
+        assert_eq!(c.uses_fmfs(i), depth >= 5, "particle ({ix}, {iy}) at depth {depth}");
+    }
+}

@@ -102,10 +102,10 @@ impl<const D: usize> Conduction<D> {
         &self.surface
     }
 
-    /// True where the enhanced model uses FMFS.
+    /// True where the last enhanced evaluation used FMFS (outside the Brookshaw band).
     #[inline]
     pub fn uses_fmfs(&self, i: usize) -> bool {
-        !self.surface[i] && self.fm.is_well_conditioned(i)
+        self.fmfs_used.get(i).copied().unwrap_or(false)
     }
 
     /// Writes ∇·(k∇T) [W m⁻³] of every particle of one body into `out`.
