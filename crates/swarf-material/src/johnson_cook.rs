@@ -88,6 +88,30 @@ impl JohnsonCook {
         (value, slope)
     }
 
+    /// The thermal factor 1 − θ^m alone, for [`evaluate_at`](Self::evaluate_at).
+    #[inline]
+    pub fn thermal_factor(&self, t: f64) -> f64 {
+        self.thermal(t).0
+    }
+
+    /// σ_y with the thermal factor `th` of [`thermal_factor`](Self::thermal_factor) given
+    /// (it stays fixed while a return map iterates on ε_p and ε̇_p), and ∂σ_y/∂ε_p,
+    /// ∂σ_y/∂ε̇_p: the bits of [`evaluate`](Self::evaluate) (`d_temp` is not formed, 0).
+    #[inline]
+    pub fn evaluate_at(&self, eps: f64, eps_dot: f64, th: f64) -> FlowStress {
+        let (h, dh) = self.hardening(eps);
+        let (r, dr) = self.rate(eps_dot);
+        let d_eps = if h * r * th == 0.0 && dh.is_infinite() { 0.0 } else { dh * r * th };
+        FlowStress { sigma: h * r * th, d_eps, d_rate: h * dr * th, d_temp: 0.0 }
+    }
+
+    /// σ_y(ε_p, ε̇_p, T) with the thermal factor `th` given (see
+    /// [`evaluate_at`](Self::evaluate_at)) [Pa].
+    #[inline]
+    pub fn sigma_at(&self, eps: f64, eps_dot: f64, th: f64) -> f64 {
+        self.hardening(eps).0 * self.rate(eps_dot).0 * th
+    }
+
     /// σ_y(ε_p, ε̇_p, T) [Pa].
     #[inline]
     pub fn sigma(&self, eps: f64, eps_dot: f64, t: f64) -> f64 {
@@ -134,6 +158,19 @@ mod tests {
                     assert!((f.d_temp - dt).abs() < 1e-6 * dt.abs().max(1.0), "dT: {} vs {dt}", f.d_temp);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_thermal_factor_given_gives_the_same_bits() {
+        let m = jc();
+        for &(e, r, t) in &[(0.0, 0.0, 300.0), (0.3, 1e4, 900.0), (1e-9, 0.5, 1800.0), (2.0, 1e6, 2000.0)] {
+            let (a, b) = (m.evaluate(e, r, t), m.evaluate_at(e, r, m.thermal_factor(t)));
+            assert_eq!(
+                (a.sigma.to_bits(), a.d_eps.to_bits(), a.d_rate.to_bits()),
+                (b.sigma.to_bits(), b.d_eps.to_bits(), b.d_rate.to_bits())
+            );
+            assert_eq!(m.sigma(e, r, t).to_bits(), m.sigma_at(e, r, m.thermal_factor(t)).to_bits());
         }
     }
 

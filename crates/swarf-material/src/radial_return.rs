@@ -149,13 +149,15 @@ pub fn radial_return(
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(ReturnError::InvalidInput { what: "Δt", value: dt });
     }
-    let sigma0 = jc.sigma(eps_p, 0.0, t);
+    // T is fixed during the return: its factor is formed once.
+    let th = jc.thermal_factor(t);
+    let sigma0 = jc.sigma_at(eps_p, 0.0, th);
     if norm <= SQRT_2_3 * sigma0 {
         return Ok(ReturnMapping { scale: 1.0, d_eps_p: 0.0, eps_dot: 0.0, flow_stress: sigma0, iterations: 0 });
     }
     let residual = |dl: f64| {
         let de = SQRT_2_3 * dl;
-        let f = jc.evaluate(eps_p + de, de / dt, t);
+        let f = jc.evaluate_at(eps_p + de, de / dt, th);
         let value = norm - 2.0 * g * dl - SQRT_2_3 * f.sigma;
         let slope = -2.0 * g - 2.0 / 3.0 * (f.d_eps + f.d_rate / dt);
         (value, slope, f.sigma)
