@@ -88,6 +88,12 @@ impl JohnsonCook {
         (value, slope)
     }
 
+    /// The hardening factor A + B ε_p^n alone [Pa].
+    #[inline]
+    pub fn hardening_factor(&self, eps: f64) -> f64 {
+        self.hardening(eps).0
+    }
+
     /// The thermal factor 1 − θ^m alone, for [`evaluate_at`](Self::evaluate_at).
     #[inline]
     pub fn thermal_factor(&self, t: f64) -> f64 {

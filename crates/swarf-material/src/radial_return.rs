@@ -140,6 +140,35 @@ pub fn radial_return(
     g: f64,
     jc: &JohnsonCook,
 ) -> Result<ReturnMapping, ReturnError> {
+    radial_return_cached(s, eps_p, t, dt, g, jc, &mut HardeningCache::default())
+}
+
+/// The hardening factor A + B ε_p^n at the last ε_p a particle returned from: while a
+/// particle stays elastic its ε_p does not change, and its trial test needs no power.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HardeningCache {
+    eps_p: f64,
+    value: f64,
+}
+
+impl Default for HardeningCache {
+    /// An empty cache (it matches no ε_p).
+    fn default() -> Self {
+        Self { eps_p: f64::NAN, value: f64::NAN }
+    }
+}
+
+/// As [`radial_return`], with the particle's `cache` of its hardening factor: the same
+/// result to the bit, with one power fewer while ε_p is unchanged.
+pub fn radial_return_cached(
+    s: Deviator,
+    eps_p: f64,
+    t: f64,
+    dt: f64,
+    g: f64,
+    jc: &JohnsonCook,
+    cache: &mut HardeningCache,
+) -> Result<ReturnMapping, ReturnError> {
     let norm = s.norm();
     for (what, value) in [("‖S*‖", norm), ("ε_p", eps_p), ("T", t)] {
         if !value.is_finite() {
@@ -151,7 +180,11 @@ pub fn radial_return(
     }
     // T is fixed during the return: its factor is formed once.
     let th = jc.thermal_factor(t);
-    let sigma0 = jc.sigma_at(eps_p, 0.0, th);
+    if cache.eps_p.to_bits() != eps_p.to_bits() {
+        *cache = HardeningCache { eps_p, value: jc.hardening_factor(eps_p) };
+    }
+    // σ_y(ε_p, 0, T): the rate factor is 1 at ε̇ = 0.
+    let sigma0 = cache.value * 1.0 * th;
     if norm <= SQRT_2_3 * sigma0 {
         return Ok(ReturnMapping { scale: 1.0, d_eps_p: 0.0, eps_dot: 0.0, flow_stress: sigma0, iterations: 0 });
     }
@@ -220,6 +253,26 @@ mod tests {
                 prop_assert_eq!(r.scale, 1.0);
             }
         }
+    }
+
+    #[test]
+    fn a_cached_hardening_changes_no_bit() {
+        // One particle loaded in steps: elastic, plastic, elastic again at a new ε_p, hot.
+        let mat = presets::ti6al4v();
+        let (jc, g) = (mat.johnson_cook, mat.elastic.shear_modulus());
+        let mut cache = HardeningCache::default();
+        let mut eps = 0.0;
+        for (k, (amp, t)) in
+            [(1e8, 300.0), (1e8, 310.0), (2e9, 320.0), (1e8, 700.0), (3e9, 900.0), (2e8, 900.0)].into_iter().enumerate()
+        {
+            let s = Deviator { xx: amp, yy: -0.5 * amp, zz: -0.5 * amp, xy: 0.3 * amp };
+            let plain = radial_return(s, eps, t, 1e-9, g, &jc).unwrap();
+            let cached = radial_return_cached(s, eps, t, 1e-9, g, &jc, &mut cache).unwrap();
+            assert_eq!(format!("{plain:?}"), format!("{cached:?}"), "step {k}");
+            assert_eq!(plain.flow_stress.to_bits(), cached.flow_stress.to_bits());
+            eps += plain.d_eps_p;
+        }
+        assert!(eps > 0.0, "the sequence must include plastic steps");
     }
 
     #[test]

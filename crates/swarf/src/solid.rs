@@ -17,7 +17,7 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cell_sort_permutation, fixed_sum};
 use swarf_material::presets::Material;
-use swarf_material::{Deviator, ReturnError, radial_return};
+use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return, radial_return_cached};
 use swarf_ops::Renormalisation;
 
 use crate::particles::{Particles, flags};
@@ -301,6 +301,8 @@ pub struct Solid {
     mom: Vec<Momentum>,
     plastic_power: Vec<f64>,
     failed: Vec<bool>,
+    /// Each particle's hardening factor at its ε_p (a cache: it changes no result).
+    hardening: Vec<HardeningCache>,
     w_dx: f64,
 }
 
@@ -330,6 +332,7 @@ impl Solid {
             mom: vec![Momentum::default(); n],
             plastic_power: vec![0.0; n],
             failed: vec![false; n],
+            hardening: vec![HardeningCache::default(); n],
             p,
             params,
             material,
@@ -490,6 +493,7 @@ impl Solid {
                 + size_of::<Deviator>()
                 + size_of::<Kinematics>()
                 + size_of::<Momentum>()
+                + size_of::<HardeningCache>()
                 + size_of::<swarf_ops::RlMatrix<2>>())
     }
 
@@ -688,15 +692,16 @@ impl Solid {
             &mut self.plastic_power[..],
             &mut self.failed[..],
             &p.rho[..],
+            &mut self.hardening[..],
         )
             .into_par_iter()
             .with_min_len(256)
-            .for_each(|(s, eps, rate, temp, q, power, failed, rho)| {
+            .for_each(|(s, eps, rate, temp, q, power, failed, rho, cache)| {
                 *failed = false;
                 if !plastic {
                     return;
                 }
-                match radial_return(*s, *eps, *temp, dt, g, &jc) {
+                match radial_return_cached(*s, *eps, *temp, dt, g, &jc, cache) {
                     Ok(r) => {
                         *s = s.scaled(r.scale);
                         *eps += r.d_eps_p;
