@@ -295,34 +295,47 @@ fn progress_bar() -> ProgressBar {
 
 /// Progress: step, simulated time, cut length and the rate since this process started, on
 /// the bar; when stderr is not a terminal, a plain line every `log_every` seconds instead,
-/// with the fraction done and the time left.
+/// with the fraction done, and the rate and time left over the last interval.
 fn progress<'a>(bar: &'a ProgressBar, case: &Case, log_every: f64) -> impl FnMut(&swarf::Solid, f64) + 'a {
     let vc = case.tool.speed;
     let started = std::time::Instant::now();
     let mut first = None;
-    let mut last_line = started;
+    // The last plain line: when, at which step and fraction.
+    let mut last_line = None;
     move |solid, fraction| {
         bar.set_position((fraction * 1000.0) as u64);
         let (first_step, first_fraction) = *first.get_or_insert((solid.step, fraction));
-        let elapsed = started.elapsed().as_secs_f64();
-        let rate = (solid.step - first_step) as f64 * solid.p.len() as f64 / elapsed;
-        let msg = format!(
-            "step {} t {:.3e} s cut {:.4} mm {:.2e} particle-steps/s",
+        if !bar.is_hidden() {
+            let rate = (solid.step - first_step) as f64 * solid.p.len() as f64 / started.elapsed().as_secs_f64();
+            bar.set_message(format!(
+                "step {} t {:.3e} s cut {:.4} mm {:.2e} particle-steps/s",
+                solid.step,
+                solid.time,
+                solid.time * vc * 1e3,
+                rate
+            ));
+            return;
+        }
+        let (since, step0, fraction0) = last_line.unwrap_or((started, first_step, first_fraction));
+        let wall = since.elapsed().as_secs_f64();
+        if wall < log_every {
+            return;
+        }
+        // Rate and time left over the interval since the last line: the machine's load and
+        // the cost of a step both change during a cut.
+        let rate = (solid.step - step0) as f64 * solid.p.len() as f64 / wall;
+        let done = fraction - fraction0;
+        let left = if done > 0.0 { wall / done * (1.0 - fraction) } else { f64::NAN };
+        eprintln!(
+            "{:5.1}% step {} t {:.3e} s cut {:.4} mm {:.2e} particle-steps/s, {} left",
+            100.0 * fraction,
             solid.step,
             solid.time,
             solid.time * vc * 1e3,
-            rate
+            rate,
+            hms(left)
         );
-        if bar.is_hidden() {
-            if last_line.elapsed().as_secs_f64() >= log_every {
-                last_line = std::time::Instant::now();
-                let done = fraction - first_fraction;
-                let left = if done > 0.0 { elapsed / done * (1.0 - fraction) } else { f64::NAN };
-                eprintln!("{:5.1}% {msg}, {} left", 100.0 * fraction, hms(left));
-            }
-        } else {
-            bar.set_message(msg);
-        }
+        last_line = Some((std::time::Instant::now(), solid.step, fraction));
     }
 }
 
