@@ -329,7 +329,7 @@ impl<const D: usize> NeighbourSearch<D> {
     /// geometry under `kernel`. Returns true when the candidate list was rebuilt.
     pub fn update<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) -> bool {
         let rebuilt = self.prepare(x, par);
-        self.filter(x, kernel, par, &|_, _| true, out);
+        self.fill_where(x, kernel, par, &|_, _| true, out);
         rebuilt
     }
 
@@ -355,7 +355,51 @@ impl<const D: usize> NeighbourSearch<D> {
         keep: &(impl Fn(usize, usize) -> bool + Sync),
         out: &mut NeighbourList<D>,
     ) {
-        self.filter(x, kernel, par, keep, out);
+        let n = x.len();
+        assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
+        let r2 = self.radius * self.radius;
+        let (cand, offs) = (&self.cand, &self.cand_offsets);
+        let row = |i: usize| &cand[offs[i]..offs[i + 1]];
+        // Pass one: which candidates are kept, as a bit mask for rows of at most 64
+        // candidates (nearly all), so that pass two forms the pairs without testing again.
+        self.kept.resize(n, (0, 0));
+        for_each_mut(&mut self.kept, par, |i, (count, mask)| {
+            let xi = x[i];
+            let r = row(i);
+            let inside = |j: u32| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize);
+            if r.len() <= 64 {
+                let mut m = 0u64;
+                for (b, &j) in r.iter().enumerate() {
+                    m |= u64::from(inside(j)) << b;
+                }
+                (*count, *mask) = (m.count_ones() as usize, m);
+            } else {
+                (*count, *mask) = (r.iter().filter(|&&j| inside(j)).count(), 0);
+            }
+        });
+        prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
+        out.pairs.resize(out.offsets[n], Pair::default());
+        let kept = &self.kept;
+        for_each_row_mut(&out.offsets, &mut out.pairs, par, &|i, dst: &mut [Pair<D>]| {
+            let r = row(i);
+            if r.len() <= 64 {
+                let mut m = kept[i].1;
+                for d in dst.iter_mut() {
+                    let b = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    *d = pair_geometry(x, i, r[b] as usize, kernel);
+                }
+            } else {
+                let xi = x[i];
+                let mut k = 0;
+                for &j in r {
+                    if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
+                        dst[k] = pair_geometry(x, i, j as usize, kernel);
+                        k += 1;
+                    }
+                }
+            }
+        });
     }
 
     /// The cell order of the last build: particles sorted by cell, each cell in index order.
@@ -412,61 +456,6 @@ impl<const D: usize> NeighbourSearch<D> {
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
         self.builds += 1;
-    }
-
-    fn filter<K: Kernel<D>>(
-        &mut self,
-        x: &[Vector<D>],
-        kernel: &K,
-        par: Par,
-        keep: &(impl Fn(usize, usize) -> bool + Sync),
-        out: &mut NeighbourList<D>,
-    ) {
-        let n = x.len();
-        assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
-        let r2 = self.radius * self.radius;
-        let (cand, offs) = (&self.cand, &self.cand_offsets);
-        let row = |i: usize| &cand[offs[i]..offs[i + 1]];
-        // Pass one: which candidates are kept, as a bit mask for rows of at most 64
-        // candidates (nearly all), so that pass two forms the pairs without testing again.
-        self.kept.resize(n, (0, 0));
-        for_each_mut(&mut self.kept, par, |i, (count, mask)| {
-            let xi = x[i];
-            let r = row(i);
-            let inside = |j: u32| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize);
-            if r.len() <= 64 {
-                let mut m = 0u64;
-                for (b, &j) in r.iter().enumerate() {
-                    m |= u64::from(inside(j)) << b;
-                }
-                (*count, *mask) = (m.count_ones() as usize, m);
-            } else {
-                (*count, *mask) = (r.iter().filter(|&&j| inside(j)).count(), 0);
-            }
-        });
-        prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
-        out.pairs.resize(out.offsets[n], Pair::default());
-        let kept = &self.kept;
-        for_each_row_mut(&out.offsets, &mut out.pairs, par, &|i, dst: &mut [Pair<D>]| {
-            let r = row(i);
-            if r.len() <= 64 {
-                let mut m = kept[i].1;
-                for d in dst.iter_mut() {
-                    let b = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    *d = pair_geometry(x, i, r[b] as usize, kernel);
-                }
-            } else {
-                let xi = x[i];
-                let mut k = 0;
-                for &j in r {
-                    if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
-                        dst[k] = pair_geometry(x, i, j as usize, kernel);
-                        k += 1;
-                    }
-                }
-            }
-        });
     }
 }
 

@@ -111,13 +111,6 @@ impl JohnsonCook {
         FlowStress { sigma: h * r * th, d_eps, d_rate: h * dr * th, d_temp: 0.0 }
     }
 
-    /// σ_y(ε_p, ε̇_p, T) with the thermal factor `th` given (see
-    /// [`evaluate_at`](Self::evaluate_at)) [Pa].
-    #[inline]
-    pub fn sigma_at(&self, eps: f64, eps_dot: f64, th: f64) -> f64 {
-        self.hardening(eps).0 * self.rate(eps_dot).0 * th
-    }
-
     /// σ_y(ε_p, ε̇_p, T) [Pa].
     #[inline]
     pub fn sigma(&self, eps: f64, eps_dot: f64, t: f64) -> f64 {
@@ -176,7 +169,6 @@ mod tests {
                 (a.sigma.to_bits(), a.d_eps.to_bits(), a.d_rate.to_bits()),
                 (b.sigma.to_bits(), b.d_eps.to_bits(), b.d_rate.to_bits())
             );
-            assert_eq!(m.sigma(e, r, t).to_bits(), m.sigma_at(e, r, m.thermal_factor(t)).to_bits());
         }
     }
 
