@@ -6,7 +6,7 @@
 //! is then a pure function of the positions, whether it was rebuilt this step or filtered
 //! from a list built earlier with a skin, and whatever the number of threads.
 
-use crate::par::{Par, for_each_mut, for_each_row_mut};
+use crate::par::{Par, for_each_mut, for_each_row_mut, for_each_row_mut_with};
 use crate::{Kernel, Vector};
 
 /// One neighbour j of a particle i, with the geometry every operator needs.
@@ -355,6 +355,49 @@ impl<const D: usize> NeighbourSearch<D> {
         keep: &(impl Fn(usize, usize) -> bool + Sync),
         out: &mut NeighbourList<D>,
     ) {
+        // `()` items take no memory.
+        let mut none = vec![(); x.len()];
+        self.fill_rows(x, kernel, par, keep, out, &mut none, &|_, _, _| {});
+    }
+
+    /// [`update`](Self::update) fused with a pass over the rows: `visit(i, row_i, &mut
+    /// items[i])` is called as soon as row i is formed, while it is in cache (a pass that
+    /// needs only its own row and data known before the search saves reading the list
+    /// back from memory). Returns true when the candidates were rebuilt.
+    pub fn update_with<K, U, F>(
+        &mut self,
+        x: &[Vector<D>],
+        kernel: &K,
+        par: Par,
+        out: &mut NeighbourList<D>,
+        items: &mut [U],
+        visit: &F,
+    ) -> bool
+    where
+        K: Kernel<D>,
+        U: Send,
+        F: Fn(usize, &[Pair<D>], &mut U) + Sync,
+    {
+        let rebuilt = self.prepare(x, par);
+        self.fill_rows(x, kernel, par, &|_, _| true, out, items, visit);
+        rebuilt
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn fill_rows<K, U, F>(
+        &mut self,
+        x: &[Vector<D>],
+        kernel: &K,
+        par: Par,
+        keep: &(impl Fn(usize, usize) -> bool + Sync),
+        out: &mut NeighbourList<D>,
+        items: &mut [U],
+        visit: &F,
+    ) where
+        K: Kernel<D>,
+        U: Send,
+        F: Fn(usize, &[Pair<D>], &mut U) + Sync,
+    {
         let n = x.len();
         assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
         let r2 = self.radius * self.radius;
@@ -380,7 +423,8 @@ impl<const D: usize> NeighbourSearch<D> {
         prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
         out.pairs.resize(out.offsets[n], Pair::default());
         let kept = &self.kept;
-        for_each_row_mut(&out.offsets, &mut out.pairs, par, &|i, dst: &mut [Pair<D>]| {
+        assert_eq!(items.len(), n, "one item per particle");
+        for_each_row_mut_with(&out.offsets, &mut out.pairs, items, par, &|i, dst: &mut [Pair<D>], item: &mut U| {
             let r = row(i);
             if r.len() <= 64 {
                 let mut m = kept[i].1;
@@ -399,6 +443,7 @@ impl<const D: usize> NeighbourSearch<D> {
                     }
                 }
             }
+            visit(i, dst, item);
         });
     }
 
@@ -603,6 +648,34 @@ mod tests {
         first.append_rows_shifted(&second, a.len());
         assert_eq!(first, whole);
         assert!(whole.num_pairs() > 0);
+    }
+
+    #[test]
+    fn a_fused_pass_sees_each_row_as_the_list_holds_it() {
+        let dx = 0.01;
+        let x: Vec<Vector<2>> = (0..37 * 29)
+            .map(|k| Vector::<2>::new((k % 37) as f64 * dx + 2e-4 * (k as f64).cos(), (k / 37) as f64 * dx))
+            .collect();
+        let kernel = CubicSpline::<2>::new(1.3 * dx);
+        let (mut plain, mut fused) = (NeighbourList::new(), NeighbourList::new());
+        NeighbourSearch::new(kernel.support_radius(), 0.1 * dx).update(&x, &kernel, Par::Seq, &mut plain);
+        let mut sums = vec![(0usize, 0.0f64); x.len()];
+        let visit = |i: usize, row: &[Pair<2>], out: &mut (usize, f64)| {
+            *out = (i, row.iter().map(|p| p.w).sum());
+        };
+        NeighbourSearch::new(kernel.support_radius(), 0.1 * dx).update_with(
+            &x,
+            &kernel,
+            Par::Rayon,
+            &mut fused,
+            &mut sums,
+            &visit,
+        );
+        assert_eq!(plain, fused);
+        for (i, &(owner, sum)) in sums.iter().enumerate() {
+            let expected: f64 = plain.neighbours(i).iter().map(|p| p.w).sum();
+            assert_eq!((owner, sum.to_bits()), (i, expected.to_bits()));
+        }
     }
 
     #[test]

@@ -61,6 +61,51 @@ where
     join(|| rows_par(offsets, left, lo, mid, f), || rows_par(offsets, right, mid, hi, f));
 }
 
+/// As [`for_each_row_mut`], with each row's own item of `items` as well:
+/// `f(i, row_i, &mut items[i])`.
+pub fn for_each_row_mut_with<T, U, F>(offsets: &[usize], data: &mut [T], items: &mut [U], par: Par, f: &F)
+where
+    T: Send,
+    U: Send,
+    F: Fn(usize, &mut [T], &mut U) + Sync,
+{
+    assert!(!offsets.is_empty(), "offsets must hold n + 1 entries");
+    let n = offsets.len() - 1;
+    assert_eq!(offsets[0], 0, "offsets must start at 0");
+    assert_eq!(offsets[n], data.len(), "offsets must end at data.len()");
+    assert_eq!(items.len(), n, "one item per row");
+    match par {
+        Par::Seq => rows_with_seq(offsets, data, items, 0, f),
+        Par::Rayon => rows_with_par(offsets, data, items, 0, f),
+    }
+}
+
+fn rows_with_seq<T, U, F>(offsets: &[usize], data: &mut [T], items: &mut [U], lo: usize, f: &F)
+where
+    F: Fn(usize, &mut [T], &mut U),
+{
+    let base = offsets[lo];
+    for (k, item) in items.iter_mut().enumerate() {
+        let i = lo + k;
+        f(i, &mut data[offsets[i] - base..offsets[i + 1] - base], item);
+    }
+}
+
+fn rows_with_par<T, U, F>(offsets: &[usize], data: &mut [T], items: &mut [U], lo: usize, f: &F)
+where
+    T: Send,
+    U: Send,
+    F: Fn(usize, &mut [T], &mut U) + Sync,
+{
+    if items.len() <= GRAIN {
+        return rows_with_seq(offsets, data, items, lo, f);
+    }
+    let mid = lo + items.len() / 2;
+    let (left, right) = data.split_at_mut(offsets[mid] - offsets[lo]);
+    let (il, ir) = items.split_at_mut(mid - lo);
+    join(|| rows_with_par(offsets, left, il, lo, f), || rows_with_par(offsets, right, ir, mid, f));
+}
+
 /// Calls `f(i, &mut out[i])` for every `i`, in parallel with [`Par::Rayon`].
 pub fn for_each_mut<T, F>(out: &mut [T], par: Par, f: F)
 where

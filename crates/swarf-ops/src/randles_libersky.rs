@@ -5,7 +5,7 @@
 //! ⟨∇φ⟩_i = M_i^{−T} Σ_j V_j (φ_j − φ_i) ∇W_ij, exact for every linear φ wherever M_i is
 //! invertible.
 
-use swarf_kernel::{Matrix, NeighbourList, Par, Vector, for_each_mut};
+use swarf_kernel::{Matrix, NeighbourList, Pair, Par, Vector, for_each_mut};
 
 use crate::dense::{NMAX, SmallLu, min_eigenvalue_sym};
 
@@ -60,13 +60,7 @@ impl<const D: usize> Renormalisation<D> {
         assert_eq!(vol.len(), nl.len(), "one volume per particle");
         self.entries.resize(nl.len(), RlMatrix::default());
         let min_rcond = self.min_rcond;
-        for_each_mut(&mut self.entries, par, |i, e| {
-            let mut m = Matrix::<D>::zeros();
-            for p in nl.neighbours(i) {
-                m += (p.rji * (vol[p.j()] * p.f)) * p.rji.transpose();
-            }
-            *e = invert(m, min_rcond);
-        });
+        for_each_mut(&mut self.entries, par, |i, e| *e = rl_matrix(vol, nl.neighbours(i), min_rcond));
     }
 
     /// Number of particles.
@@ -94,6 +88,17 @@ impl<const D: usize> Renormalisation<D> {
     pub fn ill_conditioned(&self) -> impl Iterator<Item = usize> + '_ {
         (0..self.len()).filter(|&i| !self.is_well_conditioned(i))
     }
+}
+
+/// One particle's M_i = Σ_j V_j r_ji ⊗ ∇W_ij from its row of neighbours and the volumes
+/// `vol` [m^d], inverted as in [`Renormalisation::compute`] (for a pass that forms the rows
+/// itself, for example fused with the neighbour search).
+pub fn rl_matrix<const D: usize>(vol: &[f64], row: &[Pair<D>], min_rcond: f64) -> RlMatrix<D> {
+    let mut m = Matrix::<D>::zeros();
+    for p in row {
+        m += (p.rji * (vol[p.j()] * p.f)) * p.rji.transpose();
+    }
+    invert(m, min_rcond)
 }
 
 fn invert<const D: usize>(m: Matrix<D>, min_rcond: f64) -> RlMatrix<D> {

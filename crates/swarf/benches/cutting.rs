@@ -35,9 +35,8 @@ fn time_steps(solid: &mut Solid, contact: &mut swarf::tool::ToolContact, steps: 
     let after = solid.phase_times();
     let diff = PhaseTimes {
         predict: after.predict - before.predict,
-        neighbours: after.neighbours - before.neighbours,
+        neighbours_kinematics: after.neighbours_kinematics - before.neighbours_kinematics,
         contact: after.contact - before.contact,
-        kinematics: after.kinematics - before.kinematics,
         momentum: after.momentum - before.momentum,
         thermal: after.thermal - before.thermal,
         integrate: after.integrate - before.integrate,

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cell_sort_permutation, fixed_sum};
 use swarf_material::presets::Material;
 use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return, radial_return_cached};
-use swarf_ops::Renormalisation;
+use swarf_ops::{DEFAULT_MIN_RCOND, rl_matrix};
 
 use crate::particles::{Particles, flags};
 
@@ -137,12 +137,12 @@ impl Energies {
 pub struct PhaseTimes {
     /// Predictor (positions, velocities, densities, stresses, temperatures at the half step).
     pub predict: f64,
-    /// Neighbour search and per-pair kernel geometry.
-    pub neighbours: f64,
+    /// Neighbour search and per-pair kernel geometry, fused with the kinematics: each row
+    /// is followed at once by the particle's velocity gradient, continuity, stress rate,
+    /// XSPH and artificial stress.
+    pub neighbours_kinematics: f64,
     /// External forces (tool contact and friction).
     pub contact: f64,
-    /// Velocity gradient, continuity, stress rate, XSPH, artificial stress per particle.
-    pub kinematics: f64,
     /// Momentum (stress divergence, artificial viscosity and stress).
     pub momentum: f64,
     /// Heat equation: surface detection, conduction, boundary fluxes, sources.
@@ -155,12 +155,11 @@ pub struct PhaseTimes {
 
 impl PhaseTimes {
     /// The phases as (name, seconds).
-    pub fn named(&self) -> [(&'static str, f64); 8] {
+    pub fn named(&self) -> [(&'static str, f64); 7] {
         [
             ("predict", self.predict),
-            ("neighbours", self.neighbours),
+            ("neighbours_kinematics", self.neighbours_kinematics),
             ("contact", self.contact),
-            ("kinematics", self.kinematics),
             ("momentum", self.momentum),
             ("thermal", self.thermal),
             ("integrate", self.integrate),
@@ -291,7 +290,6 @@ pub struct Solid {
     kernel: CubicSpline<2>,
     search: NeighbourSearch<2>,
     nl: NeighbourList<2>,
-    rl: Renormalisation<2>,
     vol: Vec<f64>,
     xh: Vec<Vector2<f64>>,
     vh: Vec<Vector2<f64>>,
@@ -322,7 +320,6 @@ impl Solid {
             w_dx: kernel.w(params.dx),
             kernel,
             nl: NeighbourList::new(),
-            rl: Renormalisation::new(),
             vol: vec![0.0; n],
             xh: p.x.clone(),
             vh: p.v.clone(),
@@ -493,8 +490,7 @@ impl Solid {
                 + size_of::<Deviator>()
                 + size_of::<Kinematics>()
                 + size_of::<Momentum>()
-                + size_of::<HardeningCache>()
-                + size_of::<swarf_ops::RlMatrix<2>>())
+                + size_of::<HardeningCache>())
     }
 
     /// One step without external forces.
@@ -553,20 +549,16 @@ impl Solid {
             });
     }
 
-    /// Neighbours at the half-step positions, then both passes. Returns whether the
-    /// neighbour candidates were rebuilt.
+    /// Contact, then neighbours at the half-step positions fused with the kinematics pass,
+    /// then the momentum pass. Returns whether the neighbour candidates were rebuilt.
     fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64, clock: &mut std::time::Instant) -> bool {
-        let rebuilt = self.search.update(&self.xh, &self.kernel, Par::Rayon, &mut self.nl);
-        let (mass, rhoh) = (&self.p.mass, &self.rhoh);
-        self.vol.par_iter_mut().enumerate().for_each(|(i, v)| *v = mass[i] / rhoh[i]);
-        if self.params.corrected_velocity_gradient {
-            self.rl.compute(&self.vol, &self.nl, Par::Rayon);
-        }
-        lap(clock, &mut self.times.neighbours);
+        // The contact forces read no neighbours and write nothing the kinematics read.
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
         lap(clock, &mut self.times.contact);
-        self.kinematics_pass();
-        lap(clock, &mut self.times.kinematics);
+        let (mass, rhoh) = (&self.p.mass, &self.rhoh);
+        self.vol.par_iter_mut().enumerate().for_each(|(i, v)| *v = mass[i] / rhoh[i]);
+        let rebuilt = self.kinematics_pass();
+        lap(clock, &mut self.times.neighbours_kinematics);
         self.momentum_pass();
         lap(clock, &mut self.times.momentum);
         if let Some(th) = self.thermal.as_mut() {
@@ -577,24 +569,28 @@ impl Solid {
         rebuilt
     }
 
-    fn kinematics_pass(&mut self) {
-        let (nl, vol, vh, rhoh, sh, p) = (&self.nl, &self.vol, &self.vh, &self.rhoh, &self.sh, &self.p);
+    /// The neighbour search, each row followed at once (while it is in cache) by the
+    /// particle's Randles–Libersky matrix and its kinematics: velocity gradient, continuity,
+    /// Jaumann rate, XSPH, and the per-particle factors of the momentum pass. Returns
+    /// whether the candidates were rebuilt.
+    fn kinematics_pass(&mut self) -> bool {
+        let (vol, vh, rhoh, sh, p) = (&self.vol, &self.vh, &self.rhoh, &self.sh, &self.p);
         let el = self.material.elastic;
         let (g, k) = (el.shear_modulus(), el.bulk_modulus());
         let prm = &self.params;
-        let rl = prm.corrected_velocity_gradient.then_some(&self.rl);
-        self.kin.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
+        let corrected = prm.corrected_velocity_gradient;
+        let row_pass = |i: usize, row: &[swarf_kernel::Pair<2>], out: &mut Kinematics| {
             let (vi, rho_i) = (vh[i], rhoh[i]);
             let mut l = nalgebra::Matrix2::<f64>::zeros();
             let mut xsph = Vector2::zeros();
-            for pr in nl.neighbours(i) {
+            for pr in row {
                 let j = pr.j();
                 let dv = vh[j] - vi;
                 l += dv * (pr.rji * (vol[j] * pr.f)).transpose();
                 xsph += dv * (p.mass[j] / (0.5 * (rho_i + rhoh[j])) * pr.w);
             }
-            if let Some(rl) = rl {
-                l *= rl.get(i).m_inv_t.transpose();
+            if corrected {
+                l *= rl_matrix(vol, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
             }
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
             let s = sh[i];
@@ -607,7 +603,8 @@ impl Solid {
             out.a = [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2];
             out.r = artificial_stress(sig, prm.artificial_stress * inv_r2);
             out.c = (k / rho_i).sqrt();
-        });
+        };
+        self.search.update_with(&self.xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.kin, &row_pass)
     }
 
     fn momentum_pass(&mut self) {
