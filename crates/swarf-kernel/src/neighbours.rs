@@ -133,6 +133,7 @@ impl<const D: usize> NeighbourList<D> {
     pub fn append_rows_shifted(&mut self, other: &NeighbourList<D>, shift: usize) {
         let base = self.pairs.len();
         let shift = u32::try_from(shift).expect("indices fit in u32");
+        reserve_with_headroom(&mut self.pairs, base + other.pairs.len());
         self.offsets.extend(other.offsets[1..].iter().map(|o| base + o));
         self.pairs.extend(other.pairs.iter().map(|p| Pair { j: p.j + shift, ..*p }));
     }
@@ -421,6 +422,7 @@ impl<const D: usize> NeighbourSearch<D> {
             }
         });
         prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
+        reserve_with_headroom(&mut out.pairs, out.offsets[n]);
         out.pairs.resize(out.offsets[n], Pair::default());
         let kept = &self.kept;
         assert_eq!(items.len(), n, "one item per particle");
@@ -501,6 +503,17 @@ impl<const D: usize> NeighbourSearch<D> {
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
         self.builds += 1;
+    }
+}
+
+/// Makes room for `needed` elements in `v`. A list that outgrows its capacity gets 1/16
+/// more than it needs, not the doubling of `Vec`'s own growth: the pair list is the largest
+/// array of a run (appending the tool's rows doubled the solid's list, 16 MB of address
+/// space at 41 particles over the height, untouched and so not resident, but reserved),
+/// and a list that grows a little every step then reallocates only every few percent.
+fn reserve_with_headroom<T>(v: &mut Vec<T>, needed: usize) {
+    if needed > v.capacity() {
+        v.reserve_exact(needed + needed / 16 - v.len());
     }
 }
 
