@@ -4,7 +4,8 @@
 //! - `cutting_step_full`: the main case at 41 particles over the height with the enhanced
 //!   model, warmed up until the chip forms, then timed over 1000 steps on all threads, on
 //!   one thread, and with the reference model from the same state; memory per particle;
-//!   the projected wall time of the whole 2 mm cut; the time per phase.
+//!   the projected wall time of the whole 2 mm cut; the time per phase and each phase's
+//!   two-thread speed-up.
 //! - `cutting_step_scaling`: the rate at 21, 41 and 81 particles over the height.
 //!
 //! `-- --quick` (or SWARF_BENCH_QUICK=1, as `cargo xtask bench --quick` sets) warms up less
@@ -80,7 +81,7 @@ fn main() {
     solid.save_state(&mut state);
     let (rate, phases) = time_steps(&mut solid, &mut contact, steps);
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
-    let (rate_1, _) = one.install(|| time_steps(&mut solid, &mut contact, steps));
+    let (rate_1, phases_1) = one.install(|| time_steps(&mut solid, &mut contact, steps));
     let (mut reference, mut ref_contact) = build(&main_case(41, ModelName::Reference));
     let mut r = Reader::new("state", state.bytes()).expect("our own state");
     reference.restore_state(&mut r).expect("the same case");
@@ -101,8 +102,11 @@ fn main() {
     m.insert("full_cut_steps".into(), json!(full_steps));
     m.insert("projected_full_cut_hours".into(), json!(full_steps * n / rate / 3600.0));
     let total = phases.total();
-    for (name, t) in phases.named() {
+    // Each phase's two-thread speed-up (over different steps of the same cut, so a
+    // guide, not an exact figure): where the scaling is lost.
+    for ((name, t), (_, t1)) in phases.named().into_iter().zip(phases_1.named()) {
         m.insert(format!("phase_{name}_fraction"), json!(t / total));
+        m.insert(format!("phase_{name}_speed_up"), json!(if t > 0.0 { t1 / t } else { 0.0 }));
     }
     let total_ref = phases_ref.total();
     m.insert("reference_phase_thermal_fraction".into(), json!(phases_ref.thermal / total_ref));
