@@ -337,9 +337,18 @@ impl<const D: usize> NeighbourSearch<D> {
     /// Makes the candidates valid for positions `x`, rebuilding them when some particle
     /// has moved half the skin. Returns true when they were rebuilt.
     pub fn prepare(&mut self, x: &[Vector<D>], par: Par) -> bool {
+        self.prepare_where(x, par, &|_, _| true)
+    }
+
+    /// As [`prepare`](Self::prepare), keeping as candidates only the pairs for which
+    /// `keep(i, j)` holds. `keep` must depend on the indices alone (for example on which
+    /// body each particle belongs to), and [`fill_where`](Self::fill_where) must then be
+    /// called with a `keep` that accepts no more: the pairs between two bodies, searched
+    /// this way, hold no candidates within either body.
+    pub fn prepare_where(&mut self, x: &[Vector<D>], par: Par, keep: &(impl Fn(usize, usize) -> bool + Sync)) -> bool {
         let rebuilt = self.needs_rebuild(x, par);
         if rebuilt {
-            self.build_candidates(x, par);
+            self.build_candidates(x, par, keep);
         }
         rebuilt
     }
@@ -470,7 +479,7 @@ impl<const D: usize> NeighbourSearch<D> {
         }
     }
 
-    fn build_candidates(&mut self, x: &[Vector<D>], par: Par) {
+    fn build_candidates(&mut self, x: &[Vector<D>], par: Par, keep: &(impl Fn(usize, usize) -> bool + Sync)) {
         let n = x.len();
         let rc = self.radius + self.skin;
         let rc2 = rc * rc;
@@ -481,7 +490,7 @@ impl<const D: usize> NeighbourSearch<D> {
             let xi = x[i];
             let mut c = 0;
             grid.for_each_near(&xi, |j| {
-                if j != i && (x[j] - xi).norm_squared() < rc2 {
+                if j != i && (x[j] - xi).norm_squared() < rc2 && keep(i, j) {
                     c += 1;
                 }
             });
@@ -493,7 +502,7 @@ impl<const D: usize> NeighbourSearch<D> {
             let xi = x[i];
             let mut k = 0;
             grid.for_each_near(&xi, |j| {
-                if j != i && (x[j] - xi).norm_squared() < rc2 {
+                if j != i && (x[j] - xi).norm_squared() < rc2 && keep(i, j) {
                     row[k] = j as u32;
                     k += 1;
                 }
@@ -661,6 +670,35 @@ mod tests {
         first.append_rows_shifted(&second, a.len());
         assert_eq!(first, whole);
         assert!(whole.num_pairs() > 0);
+    }
+
+    #[test]
+    fn candidates_kept_by_body_give_the_pairs_between_bodies() {
+        let dx = 0.01;
+        let mut x: Vec<Vector<2>> =
+            (0..30 * 20).map(|k| Vector::<2>::new((k % 30) as f64 * dx, (k / 30) as f64 * dx)).collect();
+        let n = x.len();
+        // A second body overlapping the first's corner.
+        x.extend((0..10 * 10).map(|k| Vector::<2>::new(0.25 + (k % 10) as f64 * dx, 0.15 + (k / 10) as f64 * dx)));
+        let kernel = CubicSpline::<2>::new(1.3 * dx);
+        let between = |i: usize, j: usize| (i < n) != (j < n);
+        let (mut all, mut only) = (NeighbourSearch::new(kernel.support_radius(), 0.2 * dx), NeighbourList::new());
+        all.prepare(&x, Par::Rayon);
+        let mut expected = NeighbourList::new();
+        all.fill_where(&x, &kernel, Par::Rayon, &between, &mut expected);
+        let mut s = NeighbourSearch::new(kernel.support_radius(), 0.2 * dx);
+        for step in 0..5 {
+            for p in &mut x[n..] {
+                p.x -= 0.02 * dx;
+            }
+            all.prepare(&x, Par::Rayon);
+            all.fill_where(&x, &kernel, Par::Rayon, &between, &mut expected);
+            s.prepare_where(&x, Par::Rayon, &between);
+            s.fill_where(&x, &kernel, Par::Rayon, &between, &mut only);
+            assert_eq!(only, expected, "step {step}");
+        }
+        assert!(expected.num_pairs() > 0);
+        assert!(s.cand.len() < all.cand.len() / 10, "{} candidates against {}", s.cand.len(), all.cand.len());
     }
 
     #[test]

@@ -150,7 +150,7 @@ pub struct Thermal {
     surface: Vec<bool>,
     /// Temperatures at the half step [K].
     pub(crate) t_half: Vec<f64>,
-    /// The search over both bodies (for the pairs between them) and over the tool alone.
+    /// The search for the pairs between the bodies, and the search over the tool alone.
     search: Option<NeighbourSearch<2>>,
     tool_search: Option<NeighbourSearch<2>>,
     kernel: CubicSpline<2>,
@@ -338,8 +338,10 @@ impl Thermal {
             for k in 0..tool.x0.len() {
                 self.x[n + k] = tool.position(k, t);
             }
-            search.prepare(&self.x, Par::Rayon);
-            search.fill_where(&self.x, &self.kernel, Par::Rayon, &|i, j| (i < n) != (j < n), &mut self.nl_cross);
+            // Candidates only between the bodies: the search holds none within either.
+            let between = |i: usize, j: usize| (i < n) != (j < n);
+            search.prepare_where(&self.x, Par::Rayon, &between);
+            search.fill_where(&self.x, &self.kernel, Par::Rayon, &between, &mut self.nl_cross);
             // The pairs within the tool, after the workpiece's rows of the solid's list
             // (the same positions, so the same pairs and bits as a search over both).
             tool_search.update(&self.x[n..], &self.kernel, Par::Rayon, &mut self.tool_rows);
