@@ -509,12 +509,13 @@ impl Solid {
         let rebuilt = self.rates(ext, self.time + 0.5 * dt, &mut clock);
         // 4. Correct from the start-of-step state (temperatures with the heat sources the
         //    rates saw), return to the yield surface, clamp.
-        self.correct(dt);
         if let Some(th) = self.thermal.as_mut() {
-            th.correct(&mut self.p, &self.vol, dt, self.thermal_flows);
+            th.audit_sources(&self.p, &self.vol, dt, self.thermal_flows);
         }
-        let plastic = self.plastic_update(dt);
-        self.apply_clamps();
+        let plastic = self.integrate(dt);
+        if let Some(th) = self.thermal.as_mut() {
+            th.finish_correct(&self.p, dt);
+        }
         lap(&mut clock, &mut self.times.integrate);
         plastic?;
         self.step += 1;
@@ -659,28 +660,23 @@ impl Solid {
         });
     }
 
-    fn correct(&mut self, dt: f64) {
+    /// The corrector, the workpiece's temperatures, the return to the yield surface and the
+    /// clamps, in one pass over the particles (each particle's own state only).
+    fn integrate(&mut self, dt: f64) -> Result<(), StepError> {
         let (kin, mom) = (&self.kin, &self.mom);
-        let p = &mut self.p;
-        (&mut p.x[..], &mut p.v[..], &mut p.rho[..], &mut p.s[..]).into_par_iter().enumerate().for_each(
-            |(i, (x, v, rho, s))| {
-                *x += kin[i].dx * dt;
-                *v += mom[i].dv * dt;
-                *rho += kin[i].drho * dt;
-                *s = s.add_scaled(&kin[i].ds, dt);
-            },
-        );
-    }
-
-    fn plastic_update(&mut self, dt: f64) -> Result<(), StepError> {
         let mat = &self.material;
         let g = mat.elastic.shear_modulus();
         let jc = mat.johnson_cook;
         let plastic = self.params.plasticity;
         let heat_scale = if self.adiabatic { mat.taylor_quinney / mat.specific_heat } else { 0.0 };
         let chi = mat.taylor_quinney;
+        let rates = self.thermal.as_ref().map(|th| th.work_rates());
         let p = &mut self.p;
+        let (x0, fl) = (&p.x0, &p.flags);
         (
+            &mut p.x[..],
+            &mut p.v[..],
+            &mut p.rho[..],
             &mut p.s[..],
             &mut p.eps_p[..],
             &mut p.eps_dot[..],
@@ -688,29 +684,39 @@ impl Solid {
             &mut p.q_plastic[..],
             &mut self.plastic_power[..],
             &mut self.failed[..],
-            &p.rho[..],
             &mut self.hardening[..],
         )
             .into_par_iter()
+            .enumerate()
             .with_min_len(256)
-            .for_each(|(s, eps, rate, temp, q, power, failed, rho, cache)| {
-                *failed = false;
-                if !plastic {
-                    return;
+            .for_each(|(i, (x, v, rho, s, eps, rate, temp, q, power, failed, cache))| {
+                *x += kin[i].dx * dt;
+                *v += mom[i].dv * dt;
+                *rho += kin[i].drho * dt;
+                *s = s.add_scaled(&kin[i].ds, dt);
+                if let Some(r) = rates {
+                    *temp += dt * r[i];
                 }
-                match radial_return_cached(*s, *eps, *temp, dt, g, &jc, cache) {
-                    Ok(r) => {
-                        *s = s.scaled(r.scale);
-                        *eps += r.d_eps_p;
-                        *rate = r.eps_dot;
-                        // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
-                        let w = r.flow_stress * r.eps_dot;
-                        *q = chi * w;
-                        *power = w / *rho;
-                        *temp += heat_scale * r.flow_stress * r.d_eps_p / *rho;
+                *failed = false;
+                if plastic {
+                    match radial_return_cached(*s, *eps, *temp, dt, g, &jc, cache) {
+                        Ok(r) => {
+                            *s = s.scaled(r.scale);
+                            *eps += r.d_eps_p;
+                            *rate = r.eps_dot;
+                            // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
+                            let w = r.flow_stress * r.eps_dot;
+                            *q = chi * w;
+                            *power = w / *rho;
+                            *temp += heat_scale * r.flow_stress * r.d_eps_p / *rho;
+                        }
+                        // The trial state is kept, so the error can be reproduced below.
+                        Err(_) => *failed = true,
                     }
-                    // The trial state is kept, so the error can be reproduced below.
-                    Err(_) => *failed = true,
+                }
+                if fl[i] & flags::CLAMPED != 0 {
+                    *x = x0[i];
+                    *v = Vector2::zeros();
                 }
             });
         // Report the first failing particle, whatever the thread count.
@@ -721,17 +727,6 @@ impl Solid {
             return Err(StepError::RadialReturn { step: self.step, time: self.time, particle: p.id[i], source });
         }
         Ok(())
-    }
-
-    fn apply_clamps(&mut self) {
-        let p = &mut self.p;
-        let (x0, fl) = (&p.x0, &p.flags);
-        (&mut p.x[..], &mut p.v[..]).into_par_iter().enumerate().with_min_len(4096).for_each(|(i, (x, v))| {
-            if fl[i] & flags::CLAMPED != 0 {
-                *x = x0[i];
-                *v = Vector2::zeros();
-            }
-        });
     }
 
     fn measure_energies(&mut self) {

@@ -437,18 +437,29 @@ impl Thermal {
         u64::from(self.setup.conduction_every.max(1)).min(cap)
     }
 
-    /// Advances the temperatures by `dt` and the audit by the step's flows.
-    pub(crate) fn correct(&mut self, p: &mut Particles, vol: &[f64], dt: f64, flows: (f64, f64)) {
+    /// Adds the step's heat sources (the ones the rates saw: call it before the plastic
+    /// update replaces them) and boundary flows to the audit.
+    pub(crate) fn audit_sources(&mut self, p: &Particles, vol: &[f64], dt: f64, flows: (f64, f64)) {
         let [plastic, friction] = fixed_sum(p.len(), Par::Rayon, |i| [vol[i] * p.q_plastic[i], vol[i] * p.q_fric[i]]);
-        let rate = &self.rate;
-        p.temp.par_iter_mut().zip(&rate[..self.n_work]).with_min_len(4096).for_each(|(t, r)| *t += dt * r);
-        if let Some(t) = self.tool.as_mut() {
-            t.temp.par_iter_mut().zip(&rate[self.n_work..]).with_min_len(4096).for_each(|(tt, r)| *tt += dt * r);
-        }
         self.audit.plastic_heat += plastic * dt;
         self.audit.frictional_heat += friction * dt;
         self.audit.surface_loss += flows.0 * dt;
         self.audit.dirichlet_removed += flows.1 * dt;
+    }
+
+    /// dT/dt of the workpiece's particles at the half step [K s⁻¹]: the corrector of the
+    /// solid applies T += Δt dT/dt in its own loop.
+    pub(crate) fn work_rates(&self) -> &[f64] {
+        &self.rate[..self.n_work]
+    }
+
+    /// The tool's corrector and the thermal energy, after the workpiece's temperatures
+    /// were corrected.
+    pub(crate) fn finish_correct(&mut self, p: &Particles, dt: f64) {
+        if let Some(t) = self.tool.as_mut() {
+            let rate = &self.rate[self.n_work..];
+            t.temp.par_iter_mut().zip(rate).with_min_len(4096).for_each(|(tt, r)| *tt += dt * r);
+        }
         self.audit.thermal = self.thermal_energy(p);
     }
 }
