@@ -148,9 +148,12 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
     };
     let mut params = SolidParams::standard(dx);
     params.speed_ref = t.speed;
+    // The watchdog's box: the workpiece with a margin, and room above and behind the tool
+    // for a chip as long as the cut (its thickness is at least t_u, so it is no longer).
     let margin = 2.0 * w.height;
-    params.domain_min = Vector2::new(-margin - t.size, -margin);
-    params.domain_max = Vector2::new(w.length + margin, w.height + margin + t.size);
+    let reach = t.size.max(case.cut.distance);
+    params.domain_min = Vector2::new(-margin - reach, -margin);
+    params.domain_max = Vector2::new(w.length + margin, w.height + margin + reach);
     let model = match case.thermal.model {
         ModelName::Reference => ThermalModel::Reference,
         ModelName::Enhanced => ThermalModel::Enhanced,
