@@ -28,37 +28,9 @@ where
     T: Send,
     F: Fn(usize, &mut [T]) + Sync,
 {
-    assert!(!offsets.is_empty(), "offsets must hold n + 1 entries");
-    let n = offsets.len() - 1;
-    assert_eq!(offsets[0], 0, "offsets must start at 0");
-    assert_eq!(offsets[n], data.len(), "offsets must end at data.len()");
-    match par {
-        Par::Seq => rows_seq(offsets, data, 0, n, f),
-        Par::Rayon => rows_par(offsets, data, 0, n, f),
-    }
-}
-
-fn rows_seq<T, F>(offsets: &[usize], data: &mut [T], lo: usize, hi: usize, f: &F)
-where
-    F: Fn(usize, &mut [T]),
-{
-    let base = offsets[lo];
-    for i in lo..hi {
-        f(i, &mut data[offsets[i] - base..offsets[i + 1] - base]);
-    }
-}
-
-fn rows_par<T, F>(offsets: &[usize], data: &mut [T], lo: usize, hi: usize, f: &F)
-where
-    T: Send,
-    F: Fn(usize, &mut [T]) + Sync,
-{
-    if hi - lo <= GRAIN {
-        return rows_seq(offsets, data, lo, hi, f);
-    }
-    let mid = lo + (hi - lo) / 2;
-    let (left, right) = data.split_at_mut(offsets[mid] - offsets[lo]);
-    join(|| rows_par(offsets, left, lo, mid, f), || rows_par(offsets, right, mid, hi, f));
+    // `()` items take no memory.
+    let mut none = vec![(); offsets.len().saturating_sub(1)];
+    for_each_row_mut_with(offsets, data, &mut none, par, &|i, row: &mut [T], _: &mut ()| f(i, row));
 }
 
 /// As [`for_each_row_mut`], with each row's own item of `items` as well:
