@@ -388,11 +388,12 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
         // Clumping shows as pairs of one ring closing up; the impact front is compressed
         // by design and reported apart.
         for i in 0..solid.p.len() {
-            for pr in solid.neighbours().neighbours(i) {
+            let nl = solid.neighbours();
+            for pr in nl.neighbours(i) {
                 if ring(&solid, i) == ring(&solid, pr.j()) {
-                    min_pair = min_pair.min(pr.r());
+                    min_pair = min_pair.min(nl.r(i, pr));
                 } else {
-                    min_cross = min_cross.min(pr.r());
+                    min_cross = min_cross.min(nl.r(i, pr));
                 }
             }
         }

@@ -214,6 +214,6 @@ fn split_lists_give_the_bits_of_the_whole_list() {
         merged.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
     );
     // With an empty second list the merged form is the plain one.
-    brookshaw_div_k_grad_merged(&f, &k, &c.vol, &all, &NeighbourList::empty(f.len()), Par::Seq, &mut merged);
+    brookshaw_div_k_grad_merged(&f, &k, &c.vol, &all, &NeighbourList::empty(all.positions()), Par::Seq, &mut merged);
     assert_eq!(whole, merged);
 }

@@ -2,9 +2,10 @@
 //!
 //! Everything here is generic over the space dimension `D` (1, 2 or 3) and knows nothing of
 //! physics: a [`Kernel`] gives `W(r)` and its derivative, a [`NeighbourSearch`] turns a point
-//! cloud into a [`NeighbourList`] in compressed rows with the per-pair geometry
-//! (`r_ji = x_j − x_i`, `r`, `W`, `F = −W'(r)/r`) computed once, so that every operator that
-//! follows reads it instead of recomputing it.
+//! cloud into a [`NeighbourList`] in compressed rows with the per-pair kernel values
+//! (`W`, `F = −W'(r)/r`) computed once, so that every operator that follows reads them
+//! instead of recomputing them; the list keeps the positions, from which `r_ji = x_j − x_i`
+//! is recomputed where it is needed (two subtractions cost less than storing it).
 //!
 //! ```
 //! use swarf_kernel::{CubicSpline, Kernel, NeighbourSearch, NeighbourList, Par};
@@ -22,7 +23,8 @@
 //! // A particle in the middle sees the 24 lattice points with r < 2h = 3 Δx.
 //! assert_eq!(nl.neighbours(55).len(), 24);
 //! let p = nl.neighbours(55)[0];
-//! assert_eq!(p.grad_w(), kernel.gradient(-p.rji)); // ∇W_ij = ∇W(x_i − x_j) = F r_ji
+//! // ∇W_ij = ∇W(x_i − x_j) = F r_ji
+//! assert_eq!(nl.grad_w(55, &p), kernel.gradient(-nl.rji(55, &p)));
 //! ```
 
 pub mod kernel;

@@ -9,11 +9,12 @@
 use crate::par::{Par, for_each_mut, for_each_row_mut, for_each_row_mut_with};
 use crate::{Kernel, Vector};
 
-/// One neighbour j of a particle i, with the geometry every operator needs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pair<const D: usize> {
-    /// r_ji = x_j − x_i [m].
-    pub rji: Vector<D>,
+/// One neighbour j of a particle i, with the kernel values every operator needs. The
+/// offset r_ji = x_j − x_i is not stored (24 bytes a pair instead of 40): the list keeps the
+/// positions its pairs were formed at, and [`NeighbourList::rji`] recomputes it with the
+/// same bits.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Pair {
     /// W(r) [m⁻ᵈ].
     pub w: f64,
     /// F(r) = −W'(r)/r ≥ 0 [m⁻ᵈ⁻²], so that ∇W_ij = F r_ji.
@@ -22,34 +23,11 @@ pub struct Pair<const D: usize> {
     pub j: u32,
 }
 
-impl<const D: usize> Pair<D> {
-    /// r = |r_ji| [m] (recomputed: the pair is 40 bytes rather than 48; the same bits as
-    /// the distance the kernel was evaluated at).
-    #[inline]
-    pub fn r(&self) -> f64 {
-        self.rji.norm()
-    }
-    /// ∇W_ij = ∇_{x_i} W(|x_i − x_j|) = F r_ji [m⁻ᵈ⁻¹]; it points from i towards j.
-    #[inline]
-    pub fn grad_w(&self) -> Vector<D> {
-        self.rji * self.f
-    }
-    /// The unit vector e = r_ji / r from i to j; zero for coincident particles.
-    #[inline]
-    pub fn e(&self) -> Vector<D> {
-        let r = self.r();
-        if r > 0.0 { self.rji / r } else { Vector::<D>::zeros() }
-    }
+impl Pair {
     /// The neighbour's index as `usize`.
     #[inline]
     pub fn j(&self) -> usize {
         self.j as usize
-    }
-}
-
-impl<const D: usize> Default for Pair<D> {
-    fn default() -> Self {
-        Self { rji: Vector::<D>::zeros(), w: 0.0, f: 0.0, j: 0 }
     }
 }
 
@@ -58,7 +36,9 @@ impl<const D: usize> Default for Pair<D> {
 #[derive(Clone, Debug, PartialEq)]
 pub struct NeighbourList<const D: usize> {
     offsets: Vec<usize>,
-    pairs: Vec<Pair<D>>,
+    pairs: Vec<Pair>,
+    /// The positions the pairs were formed at [m].
+    x: Vec<Vector<D>>,
 }
 
 impl<const D: usize> Default for NeighbourList<D> {
@@ -71,7 +51,7 @@ impl<const D: usize> Default for NeighbourList<D> {
 impl<const D: usize> NeighbourList<D> {
     /// An empty list, to be filled by [`NeighbourSearch::update`].
     pub fn new() -> Self {
-        Self { offsets: vec![0], pairs: Vec::new() }
+        Self { offsets: vec![0], pairs: Vec::new(), x: Vec::new() }
     }
     /// Number of particles.
     pub fn len(&self) -> usize {
@@ -87,20 +67,46 @@ impl<const D: usize> NeighbourList<D> {
     }
     /// The neighbours of particle `i`, in increasing index order.
     #[inline]
-    pub fn neighbours(&self, i: usize) -> &[Pair<D>] {
+    pub fn neighbours(&self, i: usize) -> &[Pair] {
         &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+    }
+    /// The positions the pairs were formed at [m], one per particle.
+    pub fn positions(&self) -> &[Vector<D>] {
+        &self.x
+    }
+    /// r_ji = x_j − x_i of the pair `p` of particle `i` [m].
+    #[inline]
+    pub fn rji(&self, i: usize, p: &Pair) -> Vector<D> {
+        self.x[p.j()] - self.x[i]
+    }
+    /// r = |r_ji| [m]: the distance the kernel was evaluated at, with its bits.
+    #[inline]
+    pub fn r(&self, i: usize, p: &Pair) -> f64 {
+        self.rji(i, p).norm()
+    }
+    /// ∇W_ij = ∇_{x_i} W(|x_i − x_j|) = F r_ji [m⁻ᵈ⁻¹]; it points from i towards j.
+    #[inline]
+    pub fn grad_w(&self, i: usize, p: &Pair) -> Vector<D> {
+        self.rji(i, p) * p.f
+    }
+    /// The unit vector e = r_ji / r from i to j; zero for coincident particles.
+    #[inline]
+    pub fn e(&self, i: usize, p: &Pair) -> Vector<D> {
+        let rji = self.rji(i, p);
+        let r = rji.norm();
+        if r > 0.0 { rji / r } else { Vector::<D>::zeros() }
     }
     /// Row offsets, `len() + 1` entries.
     pub fn offsets(&self) -> &[usize] {
         &self.offsets
     }
     /// All pairs, row after row.
-    pub fn pairs(&self) -> &[Pair<D>] {
+    pub fn pairs(&self) -> &[Pair] {
         &self.pairs
     }
-    /// A list of `n` particles with no neighbours.
-    pub fn empty(n: usize) -> Self {
-        Self { offsets: vec![0; n + 1], pairs: Vec::new() }
+    /// A list of the `n` particles at `x` with no neighbours.
+    pub fn empty(x: &[Vector<D>]) -> Self {
+        Self { offsets: vec![0; x.len() + 1], pairs: Vec::new(), x: x.to_vec() }
     }
     /// Builds a list from explicit rows (for tests and for codes with their own search).
     /// The geometry of each pair is computed from `x` and `kernel`.
@@ -113,13 +119,15 @@ impl<const D: usize> NeighbourList<D> {
             }
             nl.offsets.push(nl.pairs.len());
         }
+        nl.x = x.to_vec();
         nl
     }
     /// Fills `self` with the pairs of `src` that `keep(i, pair)` accepts, in the same order
     /// (for example the pairs within one body of a list over several bodies).
-    pub fn retain_from(&mut self, src: &NeighbourList<D>, keep: impl Fn(usize, &Pair<D>) -> bool) {
+    pub fn retain_from(&mut self, src: &NeighbourList<D>, keep: impl Fn(usize, &Pair) -> bool) {
         self.offsets.clear();
         self.pairs.clear();
+        self.x.clone_from(&src.x);
         self.offsets.push(0);
         for i in 0..src.len() {
             self.pairs.extend(src.neighbours(i).iter().filter(|p| keep(i, p)).copied());
@@ -129,8 +137,11 @@ impl<const D: usize> NeighbourList<D> {
 
     /// Appends the rows of `other` after the last row of `self`, with every neighbour index
     /// raised by `shift` (for example a second body's own pairs, numbered after the first
-    /// body's particles).
+    /// body's particles). `shift` must be the number of rows of `self`, so that the
+    /// positions of `other` follow those of `self`.
     pub fn append_rows_shifted(&mut self, other: &NeighbourList<D>, shift: usize) {
+        assert_eq!(shift, self.len(), "the appended rows follow the last row");
+        self.x.extend_from_slice(&other.x);
         let base = self.pairs.len();
         let shift = u32::try_from(shift).expect("indices fit in u32");
         reserve_with_headroom(&mut self.pairs, base + other.pairs.len());
@@ -140,15 +151,16 @@ impl<const D: usize> NeighbourList<D> {
 
     /// Heap bytes held.
     pub fn heap_bytes(&self) -> usize {
-        self.offsets.capacity() * size_of::<usize>() + self.pairs.capacity() * size_of::<Pair<D>>()
+        self.offsets.capacity() * size_of::<usize>()
+            + self.pairs.capacity() * size_of::<Pair>()
+            + self.x.capacity() * size_of::<Vector<D>>()
     }
 }
 
 #[inline]
-fn pair_geometry<const D: usize, K: Kernel<D>>(x: &[Vector<D>], i: usize, j: usize, kernel: &K) -> Pair<D> {
-    let rji = x[j] - x[i];
-    let r = rji.norm();
-    Pair { rji, w: kernel.w(r), f: kernel.f(r), j: j as u32 }
+fn pair_geometry<const D: usize, K: Kernel<D>>(x: &[Vector<D>], i: usize, j: usize, kernel: &K) -> Pair {
+    let r = (x[j] - x[i]).norm();
+    Pair { w: kernel.w(r), f: kernel.f(r), j: j as u32 }
 }
 
 /// A uniform grid of cells with the particles sorted by cell.
@@ -293,6 +305,8 @@ pub struct NeighbourSearch<const D: usize> {
     counts: Vec<usize>,
     /// Per particle: how many candidates the last filter kept, and which (bit b: the b-th).
     kept: Vec<(usize, u64)>,
+    /// Row offsets of rows appended to another list.
+    row_offsets: Vec<usize>,
     x_ref: Vec<Vector<D>>,
     builds: usize,
 }
@@ -311,6 +325,7 @@ impl<const D: usize> NeighbourSearch<D> {
             cand: Vec::new(),
             counts: Vec::new(),
             kept: Vec::new(),
+            row_offsets: Vec::new(),
             x_ref: Vec::new(),
             builds: 0,
         }
@@ -367,7 +382,16 @@ impl<const D: usize> NeighbourSearch<D> {
     ) {
         // `()` items take no memory.
         let mut none = vec![(); x.len()];
-        self.fill_rows(x, kernel, par, keep, out, &mut none, &|_, _, _| {});
+        self.fill_rows(x, kernel, par, keep, false, out, &mut none, &|_, _, _| {});
+    }
+
+    /// Appends to `out` the rows of the particles at `x`, numbered after the rows `out`
+    /// holds (a second body searched alone): the same pairs and bits as the rows of a
+    /// search over both bodies that finds no pair between them. Call
+    /// [`prepare`](Self::prepare) with the same `x` first.
+    pub fn append_to<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) {
+        let mut none = vec![(); x.len()];
+        self.fill_rows(x, kernel, par, &|_, _| true, true, out, &mut none, &|_, _, _| {});
     }
 
     /// [`update`](Self::update) fused with a pass over the rows: `visit(i, row_i, &mut
@@ -386,10 +410,10 @@ impl<const D: usize> NeighbourSearch<D> {
     where
         K: Kernel<D>,
         U: Send,
-        F: Fn(usize, &[Pair<D>], &mut U) + Sync,
+        F: Fn(usize, &[Pair], &mut U) + Sync,
     {
         let rebuilt = self.prepare(x, par);
-        self.fill_rows(x, kernel, par, &|_, _| true, out, items, visit);
+        self.fill_rows(x, kernel, par, &|_, _| true, false, out, items, visit);
         rebuilt
     }
 
@@ -400,13 +424,14 @@ impl<const D: usize> NeighbourSearch<D> {
         kernel: &K,
         par: Par,
         keep: &(impl Fn(usize, usize) -> bool + Sync),
+        append: bool,
         out: &mut NeighbourList<D>,
         items: &mut [U],
         visit: &F,
     ) where
         K: Kernel<D>,
         U: Send,
-        F: Fn(usize, &[Pair<D>], &mut U) + Sync,
+        F: Fn(usize, &[Pair], &mut U) + Sync,
     {
         let n = x.len();
         assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
@@ -430,26 +455,46 @@ impl<const D: usize> NeighbourSearch<D> {
                 (*count, *mask) = (r.iter().filter(|&&j| inside(j)).count(), 0);
             }
         });
-        prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
-        reserve_with_headroom(&mut out.pairs, out.offsets[n]);
-        out.pairs.resize(out.offsets[n], Pair::default());
+        // Appended rows: their own offsets, from 0, then shifted onto the list's.
+        let (base_rows, base_pairs) = if append { (out.len(), out.pairs.len()) } else { (0, 0) };
+        let shift = u32::try_from(base_rows).expect("indices fit in u32");
+        if append {
+            prefix_sum(self.kept.iter().map(|k| k.0), &mut self.row_offsets);
+            reserve_with_headroom(&mut out.offsets, base_rows + n + 1);
+            reserve_with_headroom(&mut out.x, base_rows + n);
+            out.offsets.extend(self.row_offsets[1..].iter().map(|o| base_pairs + o));
+        } else {
+            prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
+            out.x.clear();
+        }
+        let total = out.offsets[base_rows + n] - base_pairs;
+        out.x.extend_from_slice(x);
+        reserve_with_headroom(&mut out.pairs, base_pairs + total);
+        out.pairs.resize(base_pairs + total, Pair::default());
+        let offsets: &[usize] = if append { &self.row_offsets } else { &out.offsets };
         let kept = &self.kept;
         assert_eq!(items.len(), n, "one item per particle");
-        for_each_row_mut_with(&out.offsets, &mut out.pairs, items, par, &|i, dst: &mut [Pair<D>], item: &mut U| {
+        let geometry = |i: usize, j: u32| {
+            let mut p = pair_geometry(x, i, j as usize, kernel);
+            p.j += shift;
+            p
+        };
+        let dst_pairs = &mut out.pairs[base_pairs..];
+        for_each_row_mut_with(offsets, dst_pairs, items, par, &|i, dst: &mut [Pair], item: &mut U| {
             let r = row(i);
             if r.len() <= 64 {
                 let mut m = kept[i].1;
                 for d in dst.iter_mut() {
                     let b = m.trailing_zeros() as usize;
                     m &= m - 1;
-                    *d = pair_geometry(x, i, r[b] as usize, kernel);
+                    *d = geometry(i, r[b]);
                 }
             } else {
                 let xi = x[i];
                 let mut k = 0;
                 for &j in r {
                     if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
-                        dst[k] = pair_geometry(x, i, j as usize, kernel);
+                        dst[k] = geometry(i, j);
                         k += 1;
                     }
                 }
@@ -576,9 +621,9 @@ mod tests {
         assert_eq!(rows(&nl), expected);
         for i in 0..x.len() {
             for p in nl.neighbours(i) {
-                assert_eq!(p.rji, x[p.j()] - x[i]);
-                assert_eq!(p.w, kernel.w(p.r()));
-                assert_eq!(p.f, kernel.f(p.r()));
+                assert_eq!(nl.rji(i, p), x[p.j()] - x[i]);
+                assert_eq!(p.w, kernel.w(nl.r(i, p)));
+                assert_eq!(p.f, kernel.f(nl.r(i, p)));
             }
         }
     }
@@ -667,9 +712,20 @@ mod tests {
         NeighbourSearch::new(kernel.support_radius(), 0.0).update(&both, &kernel, Par::Seq, &mut whole);
         NeighbourSearch::new(kernel.support_radius(), 0.0).update(&a, &kernel, Par::Seq, &mut first);
         NeighbourSearch::new(kernel.support_radius(), 0.0).update(&b, &kernel, Par::Seq, &mut second);
+        let mut appended = first.clone();
         first.append_rows_shifted(&second, a.len());
         assert_eq!(first, whole);
         assert!(whole.num_pairs() > 0);
+        // The second body searched straight onto the end of the first's list, twice (the
+        // second time over the rows of the first call, as a thermal refresh does).
+        let mut s = NeighbourSearch::new(kernel.support_radius(), 0.01);
+        let base = appended.clone();
+        for _ in 0..2 {
+            appended.clone_from(&base);
+            s.prepare(&b, Par::Rayon);
+            s.append_to(&b, &kernel, Par::Rayon, &mut appended);
+            assert_eq!(appended, whole);
+        }
     }
 
     #[test]
@@ -711,7 +767,7 @@ mod tests {
         let (mut plain, mut fused) = (NeighbourList::new(), NeighbourList::new());
         NeighbourSearch::new(kernel.support_radius(), 0.1 * dx).update(&x, &kernel, Par::Seq, &mut plain);
         let mut sums = vec![(0usize, 0.0f64); x.len()];
-        let visit = |i: usize, row: &[Pair<2>], out: &mut (usize, f64)| {
+        let visit = |i: usize, row: &[Pair], out: &mut (usize, f64)| {
             *out = (i, row.iter().map(|p| p.w).sum());
         };
         NeighbourSearch::new(kernel.support_radius(), 0.1 * dx).update_with(

@@ -68,7 +68,7 @@ pub fn brookshaw_div_k_grad_merged<const D: usize>(
     assert_eq!(k.len(), a.len(), "one conductivity per particle");
     for_each_mut(out, par, |i, o| {
         let (phi_i, k_i) = (phi[i], k[i]);
-        let term = |p: &swarf_kernel::Pair<D>| {
+        let term = |p: &swarf_kernel::Pair| {
             let j = p.j();
             vol[j] * harmonic_mean(k_i, k[j]) * (phi[j] - phi_i) * p.f
         };

@@ -135,11 +135,11 @@ fn correction<const D: usize>(
     let mut nn = [[0.0; NMAX]; 3];
     let mut qq = [[0.0; NMAX]; 3];
     for pr in nl.neighbours(i) {
-        let r = pr.r();
+        let x = nl.rji(i, pr);
+        let r = x.norm();
         if r == 0.0 {
             continue;
         }
-        let x = pr.rji;
         let vf = vol[pr.j()] * pr.f;
         let mut xx = [0.0; NMAX];
         for (p, &(s, t)) in pairs.iter().enumerate() {
@@ -214,11 +214,11 @@ pub fn fmfs_laplacian<const D: usize>(
         let (phi_i, g_i, gg) = (phi[i], grad[i], fm.get(i).g);
         let mut s = 0.0;
         for p in nl.neighbours(i) {
-            let r = p.r();
+            let x = nl.rji(i, p);
+            let r = x.norm();
             if r == 0.0 {
                 continue;
             }
-            let x = p.rji;
             let proj = x.dot(&(gg * x)) / (r * r);
             s += vol[p.j()] * p.f * (phi[p.j()] - phi_i - x.dot(&g_i)) * proj;
         }

@@ -60,7 +60,8 @@ impl<const D: usize> Renormalisation<D> {
         assert_eq!(vol.len(), nl.len(), "one volume per particle");
         self.entries.resize(nl.len(), RlMatrix::default());
         let min_rcond = self.min_rcond;
-        for_each_mut(&mut self.entries, par, |i, e| *e = rl_matrix(vol, nl.neighbours(i), min_rcond));
+        let x = nl.positions();
+        for_each_mut(&mut self.entries, par, |i, e| *e = rl_matrix(x, vol, i, nl.neighbours(i), min_rcond));
     }
 
     /// Number of particles.
@@ -90,13 +91,16 @@ impl<const D: usize> Renormalisation<D> {
     }
 }
 
-/// One particle's M_i = Σ_j V_j r_ji ⊗ ∇W_ij from its row of neighbours and the volumes
-/// `vol` [m^d], inverted as in [`Renormalisation::compute`] (for a pass that forms the rows
-/// itself, for example fused with the neighbour search).
-pub fn rl_matrix<const D: usize>(vol: &[f64], row: &[Pair<D>], min_rcond: f64) -> RlMatrix<D> {
+/// Particle `i`'s M_i = Σ_j V_j r_ji ⊗ ∇W_ij from its row of neighbours, the positions `x`
+/// [m] the row was formed at and the volumes `vol` [m^d], inverted as in
+/// [`Renormalisation::compute`] (for a pass that forms the rows itself, for example fused
+/// with the neighbour search).
+pub fn rl_matrix<const D: usize>(x: &[Vector<D>], vol: &[f64], i: usize, row: &[Pair], min_rcond: f64) -> RlMatrix<D> {
     let mut m = Matrix::<D>::zeros();
+    let xi = x[i];
     for p in row {
-        m += (p.rji * (vol[p.j()] * p.f)) * p.rji.transpose();
+        let rji = x[p.j()] - xi;
+        m += (rji * (vol[p.j()] * p.f)) * rji.transpose();
     }
     invert(m, min_rcond)
 }
@@ -156,7 +160,7 @@ pub fn surface_refined<const D: usize>(
         }
         let mut nu = Vector::<D>::zeros();
         for p in nl.neighbours(i) {
-            nu -= p.rji * (vol[p.j()] * p.f);
+            nu -= nl.rji(i, p) * (vol[p.j()] * p.f);
         }
         let nu = rl.get(i).m_inv_t.transpose() * nu;
         let norm = nu.norm();
@@ -167,14 +171,15 @@ pub fn surface_refined<const D: usize>(
         }
         let n = nu / norm;
         let blocked = nl.neighbours(i).iter().any(|p| {
-            let r = p.r();
+            let rji = nl.rji(i, p);
+            let r = rji.norm();
             let r2 = r * r;
             if r2 < sqrt2h2 {
-                let along = p.rji.dot(&n);
+                let along = rji.dot(&n);
                 // Angle below 45°: the along-normal part exceeds the across part.
                 along > 0.0 && 2.0 * along * along > r2
             } else {
-                (p.rji - n * h).norm_squared() < h * h
+                (rji - n * h).norm_squared() < h * h
             }
         });
         *o = !blocked;
@@ -208,7 +213,7 @@ fn raw_gradient<const D: usize>(phi: &[f64], vol: &[f64], nl: &NeighbourList<D>,
     let mut g = Vector::<D>::zeros();
     let phi_i = phi[i];
     for p in nl.neighbours(i) {
-        g += p.rji * (vol[p.j()] * (phi[p.j()] - phi_i) * p.f);
+        g += nl.rji(i, p) * (vol[p.j()] * (phi[p.j()] - phi_i) * p.f);
     }
     g
 }
@@ -229,7 +234,7 @@ pub fn corrected_vector_gradient<const D: usize>(
         let mut l = Matrix::<D>::zeros();
         let v_i = v[i];
         for p in nl.neighbours(i) {
-            l += (v[p.j()] - v_i) * (p.rji * (vol[p.j()] * p.f)).transpose();
+            l += (v[p.j()] - v_i) * (nl.rji(i, p) * (vol[p.j()] * p.f)).transpose();
         }
         *o = l * rl.get(i).m_inv_t.transpose();
     });

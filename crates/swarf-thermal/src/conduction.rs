@@ -121,7 +121,7 @@ impl<const D: usize> Conduction<D> {
     ) {
         let mut none = std::mem::take(&mut self.no_pairs);
         if none.len() != nl.len() {
-            none = NeighbourList::empty(nl.len());
+            none = NeighbourList::empty(nl.positions());
         }
         self.div_k_grad_bodies(model, t, k, vol, nl, &none, par, out);
         self.no_pairs = none;

@@ -580,18 +580,19 @@ impl Solid {
         let (g, k) = (el.shear_modulus(), el.bulk_modulus());
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
-        let row_pass = |i: usize, row: &[swarf_kernel::Pair<2>], out: &mut Kinematics| {
-            let (vi, rho_i) = (vh[i], rhoh[i]);
+        let xh = &self.xh;
+        let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Kinematics| {
+            let (xi, vi, rho_i) = (xh[i], vh[i], rhoh[i]);
             let mut l = nalgebra::Matrix2::<f64>::zeros();
             let mut xsph = Vector2::zeros();
             for pr in row {
                 let j = pr.j();
                 let dv = vh[j] - vi;
-                l += dv * (pr.rji * (vol[j] * pr.f)).transpose();
+                l += dv * ((xh[j] - xi) * (vol[j] * pr.f)).transpose();
                 xsph += dv * (p.mass[j] / (0.5 * (rho_i + rhoh[j])) * pr.w);
             }
             if corrected {
-                l *= rl_matrix(vol, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
+                l *= rl_matrix(xh, vol, i, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
             }
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
             let s = sh[i];
@@ -605,7 +606,7 @@ impl Solid {
             out.r = artificial_stress(sig, prm.artificial_stress * inv_r2);
             out.c = (k / rho_i).sqrt();
         };
-        self.search.update_with(&self.xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.kin, &row_pass)
+        self.search.update_with(xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.kin, &row_pass)
     }
 
     fn momentum_pass(&mut self) {
@@ -617,9 +618,10 @@ impl Solid {
         let use_as = prm.artificial_stress > 0.0;
         let as_exponent = prm.artificial_stress_exponent.unsigned_abs();
         let as_inverse = prm.artificial_stress_exponent < 0;
+        let x = nl.positions();
         self.mom.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
             let ki = &kin[i];
-            let (vi, rho_i) = (vh[i], rhoh[i]);
+            let (xi, vi, rho_i) = (x[i], vh[i], rhoh[i]);
             let mut acc = Vector2::zeros();
             let mut power = 0.0;
             let mut as_power = 0.0;
@@ -628,7 +630,8 @@ impl Solid {
                 let kj = &kin[j];
                 let mut t = [ki.a[0] + kj.a[0], ki.a[1] + kj.a[1], ki.a[2] + kj.a[2]];
                 let vij = vi - vh[j];
-                let gw = pr.rji * pr.f;
+                let rji = x[j] - xi;
+                let gw = rji * pr.f;
                 if use_as {
                     let mut fn_ = powi(pr.w * inv_wdx, as_exponent);
                     if as_inverse {
@@ -643,8 +646,8 @@ impl Solid {
                 }
                 // Artificial viscosity where the pair approaches: v_ij · x_ij < 0. Without a
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
-                let vx = (-vij.dot(&pr.rji)).min(0.0);
-                let mu = h * vx / (pr.rji.norm_squared() + eta2h2);
+                let vx = (-vij.dot(&rji)).min(0.0);
+                let mu = h * vx / (rji.norm_squared() + eta2h2);
                 let cbar = 0.5 * (ki.c + kj.c);
                 let rbar = 0.5 * (rho_i + rhoh[j]);
                 let pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
@@ -833,8 +836,8 @@ impl Solid {
     /// The smallest distance between two neighbouring particles of the last step [m].
     pub fn min_pair_distance(&self) -> f64 {
         // The workpiece's rows (after a thermal refresh the tool's follow them).
-        let end = self.nl.offsets()[self.p.len()];
-        self.nl.pairs()[..end].iter().map(|p| p.r()).fold(f64::INFINITY, f64::min)
+        let nl = &self.nl;
+        (0..self.p.len()).flat_map(|i| nl.neighbours(i).iter().map(move |p| nl.r(i, p))).fold(f64::INFINITY, f64::min)
     }
 }
 

@@ -154,9 +154,8 @@ pub struct Thermal {
     search: Option<NeighbourSearch<2>>,
     tool_search: Option<NeighbourSearch<2>>,
     kernel: CubicSpline<2>,
-    /// The tool's own pairs (tool indices), and the pairs between the bodies (the few
-    /// near the contact). The workpiece's own pairs are the solid's list.
-    tool_rows: NeighbourList<2>,
+    /// The pairs between the bodies (the few near the contact). The workpiece's own pairs
+    /// are the solid's list; a refresh appends the tool's rows to it.
     nl_cross: NeighbourList<2>,
 }
 
@@ -199,7 +198,6 @@ impl Thermal {
             search: None,
             tool_search: None,
             kernel: CubicSpline::new(h),
-            tool_rows: NeighbourList::new(),
             nl_cross: NeighbourList::new(),
         };
         s.audit.initial_thermal = s.thermal_energy(p);
@@ -344,10 +342,10 @@ impl Thermal {
             search.fill_where(&self.x, &self.kernel, Par::Rayon, &between, &mut self.nl_cross);
             // The pairs within the tool, after the workpiece's rows of the solid's list
             // (the same positions, so the same pairs and bits as a search over both).
-            tool_search.update(&self.x[n..], &self.kernel, Par::Rayon, &mut self.tool_rows);
-            nl.append_rows_shifted(&self.tool_rows, n);
+            tool_search.prepare(&self.x[n..], Par::Rayon);
+            tool_search.append_to(&self.x[n..], &self.kernel, Par::Rayon, nl);
         } else if self.nl_cross.len() != n {
-            self.nl_cross = NeighbourList::empty(n);
+            self.nl_cross = NeighbourList::empty(xh);
         }
         let (nl_body, nl_cross) = (&*nl, &self.nl_cross);
         self.cond.update_geometry(&self.vol, nl_body, model == ThermalModel::Enhanced, Par::Rayon);
