@@ -302,9 +302,9 @@ pub struct NeighbourSearch<const D: usize> {
     grid: CellGrid<D>,
     cand_offsets: Vec<usize>,
     cand: Vec<u32>,
-    counts: Vec<usize>,
-    /// Per particle: how many candidates the last filter kept, and which (bit b: the b-th).
-    kept: Vec<(usize, u64)>,
+    /// Per particle, of the last filter: which candidates it kept (bit b: the b-th) for
+    /// rows of at most 64 candidates, how many for longer rows.
+    kept: Vec<u64>,
     /// Row offsets of rows appended to another list.
     row_offsets: Vec<usize>,
     x_ref: Vec<Vector<D>>,
@@ -323,7 +323,6 @@ impl<const D: usize> NeighbourSearch<D> {
             grid: CellGrid::new(),
             cand_offsets: vec![0],
             cand: Vec::new(),
-            counts: Vec::new(),
             kept: Vec::new(),
             row_offsets: Vec::new(),
             x_ref: Vec::new(),
@@ -440,8 +439,8 @@ impl<const D: usize> NeighbourSearch<D> {
         let row = |i: usize| &cand[offs[i]..offs[i + 1]];
         // Pass one: which candidates are kept, as a bit mask for rows of at most 64
         // candidates (nearly all), so that pass two forms the pairs without testing again.
-        self.kept.resize(n, (0, 0));
-        for_each_mut(&mut self.kept, par, |i, (count, mask)| {
+        self.kept.resize(n, 0);
+        for_each_mut(&mut self.kept, par, |i, kept| {
             let xi = x[i];
             let r = row(i);
             let inside = |j: u32| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize);
@@ -450,21 +449,26 @@ impl<const D: usize> NeighbourSearch<D> {
                 for (b, &j) in r.iter().enumerate() {
                     m |= u64::from(inside(j)) << b;
                 }
-                (*count, *mask) = (m.count_ones() as usize, m);
+                *kept = m;
             } else {
-                (*count, *mask) = (r.iter().filter(|&&j| inside(j)).count(), 0);
+                *kept = r.iter().filter(|&&j| inside(j)).count() as u64;
             }
         });
         // Appended rows: their own offsets, from 0, then shifted onto the list's.
         let (base_rows, base_pairs) = if append { (out.len(), out.pairs.len()) } else { (0, 0) };
         let shift = u32::try_from(base_rows).expect("indices fit in u32");
+        let kept_counts = self
+            .kept
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| if row(i).len() <= 64 { k.count_ones() as usize } else { k as usize });
         if append {
-            prefix_sum(self.kept.iter().map(|k| k.0), &mut self.row_offsets);
+            prefix_sum(kept_counts, &mut self.row_offsets);
             reserve_with_headroom(&mut out.offsets, base_rows + n + 1);
             reserve_with_headroom(&mut out.x, base_rows + n);
             out.offsets.extend(self.row_offsets[1..].iter().map(|o| base_pairs + o));
         } else {
-            prefix_sum(self.kept.iter().map(|k| k.0), &mut out.offsets);
+            prefix_sum(kept_counts, &mut out.offsets);
             out.x.clear();
         }
         let total = out.offsets[base_rows + n] - base_pairs;
@@ -483,7 +487,7 @@ impl<const D: usize> NeighbourSearch<D> {
         for_each_row_mut_with(offsets, dst_pairs, items, par, &|i, dst: &mut [Pair], item: &mut U| {
             let r = row(i);
             if r.len() <= 64 {
-                let mut m = kept[i].1;
+                let mut m = kept[i];
                 for d in dst.iter_mut() {
                     let b = m.trailing_zeros() as usize;
                     m &= m - 1;
@@ -530,8 +534,9 @@ impl<const D: usize> NeighbourSearch<D> {
         let rc2 = rc * rc;
         self.grid.build(x, rc);
         let grid = &self.grid;
-        self.counts.resize(n, 0);
-        for_each_mut(&mut self.counts, par, |i, count| {
+        // The filter's scratch holds the counts.
+        self.kept.resize(n, 0);
+        for_each_mut(&mut self.kept, par, |i, count| {
             let xi = x[i];
             let mut c = 0;
             grid.for_each_near(&xi, |j| {
@@ -541,7 +546,7 @@ impl<const D: usize> NeighbourSearch<D> {
             });
             *count = c;
         });
-        prefix_sum(self.counts.iter().copied(), &mut self.cand_offsets);
+        prefix_sum(self.kept.iter().map(|&c| c as usize), &mut self.cand_offsets);
         self.cand.resize(self.cand_offsets[n], 0);
         for_each_row_mut(&self.cand_offsets, &mut self.cand, par, &|i, row: &mut [u32]| {
             let xi = x[i];

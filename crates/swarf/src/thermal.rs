@@ -137,7 +137,9 @@ pub struct Thermal {
     area: Vec<f64>,
     rho_cp: Vec<f64>,
     vol: Vec<f64>,
-    x: Vec<Vector2<f64>>,
+    /// The tool's particles' positions at the last refresh [m] (the workpiece's are the
+    /// solid's half-step positions, which its list keeps).
+    tool_x: Vec<Vector2<f64>>,
     /// dT/dt of the last step [K s⁻¹].
     pub(crate) rate: Vec<f64>,
     /// ∇·(k∇T) of the last conduction evaluation [W m⁻³].
@@ -188,7 +190,7 @@ impl Thermal {
             area: vec![dx; n],
             rho_cp: vec![0.0; n],
             vol: vec![0.0; n],
-            x: p.x.clone(),
+            tool_x: Vec::new(),
             rate: vec![0.0; n],
             cond_rate: vec![0.0; n],
             loss_rate: vec![0.0; n],
@@ -223,7 +225,7 @@ impl Thermal {
         self.area.extend(std::iter::repeat_n(self.dx, nt));
         self.rho_cp.extend(std::iter::repeat_n(tool.density * tool.specific_heat, nt));
         self.vol.extend(std::iter::repeat_n(self.dx * self.dx, nt));
-        self.x.extend_from_slice(&tool.x0);
+        self.tool_x = tool.x0.clone();
         self.rate.extend(std::iter::repeat_n(0.0, nt));
         self.cond_rate.extend(std::iter::repeat_n(0.0, nt));
         self.loss_rate.extend(std::iter::repeat_n(0.0, nt));
@@ -332,18 +334,19 @@ impl Thermal {
         if let (Some(tool), Some(search), Some(tool_search)) =
             (&self.tool, self.search.as_mut(), self.tool_search.as_mut())
         {
-            self.x[..n].copy_from_slice(xh);
-            for k in 0..tool.x0.len() {
-                self.x[n + k] = tool.position(k, t);
+            for (k, x) in self.tool_x.iter_mut().enumerate() {
+                *x = tool.position(k, t);
             }
+            // The pairs within the tool, after the workpiece's rows of the solid's list
+            // (the same positions, so the same pairs and bits as a search over both). The
+            // list then holds the positions of both bodies.
+            tool_search.prepare(&self.tool_x, Par::Rayon);
+            tool_search.append_to(&self.tool_x, &self.kernel, Par::Rayon, nl);
             // Candidates only between the bodies: the search holds none within either.
             let between = |i: usize, j: usize| (i < n) != (j < n);
-            search.prepare_where(&self.x, Par::Rayon, &between);
-            search.fill_where(&self.x, &self.kernel, Par::Rayon, &between, &mut self.nl_cross);
-            // The pairs within the tool, after the workpiece's rows of the solid's list
-            // (the same positions, so the same pairs and bits as a search over both).
-            tool_search.prepare(&self.x[n..], Par::Rayon);
-            tool_search.append_to(&self.x[n..], &self.kernel, Par::Rayon, nl);
+            let x = nl.positions();
+            search.prepare_where(x, Par::Rayon, &between);
+            search.fill_where(x, &self.kernel, Par::Rayon, &between, &mut self.nl_cross);
         } else if self.nl_cross.len() != n {
             self.nl_cross = NeighbourList::empty(xh);
         }
