@@ -610,14 +610,23 @@ impl Solid {
     }
 
     fn momentum_pass(&mut self) {
+        let n = self.params.artificial_stress_exponent;
+        // The usual exponent as a constant, so that its powers unroll (the same products).
+        match n {
+            4 => self.momentum_pass_with(|w| powi(w, 4)),
+            _ if n < 0 => self.momentum_pass_with(|w| 1.0 / powi(w, n.unsigned_abs())),
+            _ => self.momentum_pass_with(|w| powi(w, n.unsigned_abs())),
+        }
+    }
+
+    /// The momentum pass with `f_n(w) = (W/W(Δx))^n` given as a function of W/W(Δx).
+    fn momentum_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync) {
         let (nl, vh, rhoh, kin, p) = (&self.nl, &self.vh, &self.rhoh, &self.kin, &self.p);
         let prm = &self.params;
         let h = prm.h();
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
-        let as_exponent = prm.artificial_stress_exponent.unsigned_abs();
-        let as_inverse = prm.artificial_stress_exponent < 0;
         let x = nl.positions();
         self.mom.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
             let ki = &kin[i];
@@ -633,10 +642,7 @@ impl Solid {
                 let rji = x[j] - xi;
                 let gw = rji * pr.f;
                 if use_as {
-                    let mut fn_ = powi(pr.w * inv_wdx, as_exponent);
-                    if as_inverse {
-                        fn_ = 1.0 / fn_;
-                    }
+                    let fn_ = f_n(pr.w * inv_wdx);
                     let r = [fn_ * (ki.r[0] + kj.r[0]), fn_ * (ki.r[1] + kj.r[1]), fn_ * (ki.r[2] + kj.r[2])];
                     for c in 0..3 {
                         t[c] += r[c];
