@@ -104,7 +104,7 @@ impl<const D: usize> NeighbourList<D> {
     pub fn pairs(&self) -> &[Pair] {
         &self.pairs
     }
-    /// A list of the `n` particles at `x` with no neighbours.
+    /// A list of the particles at `x` with no neighbours.
     pub fn empty(x: &[Vector<D>]) -> Self {
         Self { offsets: vec![0; x.len() + 1], pairs: Vec::new(), x: x.to_vec() }
     }
