@@ -135,15 +135,13 @@ impl<const D: usize> NeighbourList<D> {
         }
     }
 
-    /// Appends the rows of `other` after the last row of `self`, with every neighbour index
-    /// raised by `shift` (for example a second body's own pairs, numbered after the first
-    /// body's particles). `shift` must be the number of rows of `self`, so that the
-    /// positions of `other` follow those of `self`.
-    pub fn append_rows_shifted(&mut self, other: &NeighbourList<D>, shift: usize) {
-        assert_eq!(shift, self.len(), "the appended rows follow the last row");
+    /// Appends the rows of `other` after the last row of `self`, its particles numbered
+    /// after those of `self` (every neighbour index raised by `self.len()`; for example a
+    /// second body's own pairs after the first body's).
+    pub fn append_rows(&mut self, other: &NeighbourList<D>) {
+        let shift = u32::try_from(self.len()).expect("indices fit in u32");
         self.x.extend_from_slice(&other.x);
         let base = self.pairs.len();
-        let shift = u32::try_from(shift).expect("indices fit in u32");
         reserve_with_headroom(&mut self.pairs, base + other.pairs.len());
         self.offsets.extend(other.offsets[1..].iter().map(|o| base + o));
         self.pairs.extend(other.pairs.iter().map(|p| Pair { j: p.j + shift, ..*p }));
@@ -718,7 +716,7 @@ mod tests {
         NeighbourSearch::new(kernel.support_radius(), 0.0).update(&a, &kernel, Par::Seq, &mut first);
         NeighbourSearch::new(kernel.support_radius(), 0.0).update(&b, &kernel, Par::Seq, &mut second);
         let mut appended = first.clone();
-        first.append_rows_shifted(&second, a.len());
+        first.append_rows(&second);
         assert_eq!(first, whole);
         assert!(whole.num_pairs() > 0);
         // The second body searched straight onto the end of the first's list, twice (the
