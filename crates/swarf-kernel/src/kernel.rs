@@ -6,6 +6,8 @@
 
 use std::f64::consts::PI;
 
+use wide::f64x2;
+
 use crate::Vector;
 
 /// A radially symmetric kernel W(r, h) in `D` dimensions, normalised so that ∫W dV = 1.
@@ -21,6 +23,14 @@ pub trait Kernel<const D: usize>: Copy + Send + Sync + 'static {
     /// F(r) = −W'(r)/r ≥ 0 [m⁻ᵈ⁻²], finite at r = 0 (its limit there). With it the
     /// gradient with respect to particle i is ∇W_ij = F(r) r_ji, r_ji = x_j − x_i.
     fn f(&self, r: f64) -> f64;
+
+    /// (W, F) at the two distances of `r`, lane by lane the bits of [`w`](Self::w) and
+    /// [`f`](Self::f): the neighbour search evaluates two pairs at a time.
+    #[inline]
+    fn w_f_x2(&self, r: f64x2) -> (f64x2, f64x2) {
+        let [r0, r1] = r.to_array();
+        (f64x2::new([self.w(r0), self.w(r1)]), f64x2::new([self.f(r0), self.f(r1)]))
+    }
 
     /// ∇_x W(|x|): the gradient at offset `x` from the kernel centre, zero at `x = 0`.
     fn gradient(&self, x: Vector<D>) -> Vector<D> {
@@ -101,6 +111,24 @@ impl<const D: usize> Kernel<D> for CubicSpline<D> {
         let f = if q < 1.0 { inner } else { outer };
         if q < 2.0 { f } else { 0.0 }
     }
+    #[inline]
+    fn w_f_x2(&self, r: f64x2) -> (f64x2, f64x2) {
+        // The operations of `w` and `f` in the same order, in two lanes.
+        let splat = f64x2::splat;
+        let (one, two, zero) = (splat(1.0), splat(2.0), splat(0.0));
+        let q = r * splat(self.inv_h);
+        let (inner_near, far) = (q.simd_lt(one), q.simd_lt(two));
+        let norm = splat(self.norm);
+        let inner = norm * (one - splat(1.5) * q * q + splat(0.75) * q * q * q);
+        let t = two - q;
+        let outer = norm * splat(0.25) * t * t * t;
+        let w = far.bitselect(inner_near.bitselect(inner, outer), zero);
+        let s = splat(self.norm * self.inv_h * self.inv_h);
+        let inner = s * (splat(3.0) - splat(2.25) * q);
+        let outer = s * splat(0.75) * t * t / q;
+        let f = far.bitselect(inner_near.bitselect(inner, outer), zero);
+        (w, f)
+    }
 }
 
 /// Normalisation of the Wendland C2 kernel in d = 1, 2, 3.
@@ -178,6 +206,32 @@ mod tests {
     //! compact support, W' and F against finite differences, r = 0 well defined.
     use super::*;
     use crate::Matrix;
+
+    /// The two-lane (W, F) has the bits of the scalar W and F, lane by lane, on both sides
+    /// of the break points q = 1 and q = 2, at r = 0 and beyond the support.
+    #[test]
+    fn two_lanes_have_the_scalar_bits() {
+        fn check<const D: usize, K: Kernel<D>>(k: &K) {
+            let h = k.h();
+            let mut rs: Vec<f64> = (0..=2500).map(|n| n as f64 * 1e-3 * h).collect();
+            for q in [1.0f64, 2.0] {
+                let r = q * h;
+                rs.extend([r, r.next_up(), r.next_down(), r.next_up().next_up()]);
+            }
+            for pair in rs.windows(2) {
+                let (w, f) = k.w_f_x2(f64x2::new([pair[0], pair[1]]));
+                let (w, f) = (w.to_array(), f.to_array());
+                for l in 0..2 {
+                    assert_eq!(w[l].to_bits(), k.w(pair[l]).to_bits(), "W at r = {:e}", pair[l]);
+                    assert_eq!(f[l].to_bits(), k.f(pair[l]).to_bits(), "F at r = {:e}", pair[l]);
+                }
+            }
+        }
+        check(&CubicSpline::<1>::new(0.7));
+        check(&CubicSpline::<2>::new(1.3e-5));
+        check(&CubicSpline::<3>::new(2.0));
+        check(&WendlandC2::<2>::new(1.3e-5));
+    }
 
     /// Midpoint-rule lattice sums over a cube of side 4h with `n` cells per h.
     fn lattice_moments<const D: usize, K: Kernel<D>>(k: &K, n: usize) -> (f64, Vector<D>, Matrix<D>) {

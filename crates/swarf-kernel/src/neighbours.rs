@@ -7,6 +7,8 @@
 //! from a list built earlier with a skin, and whatever the number of threads.
 
 use crate::par::{Par, for_each_mut, for_each_row_mut, for_each_row_mut_with};
+use wide::f64x2;
+
 use crate::{Kernel, Vector};
 
 /// One neighbour j of a particle i, with the kernel values every operator needs. The
@@ -486,10 +488,24 @@ impl<const D: usize> NeighbourSearch<D> {
             let r = row(i);
             if r.len() <= 64 {
                 let mut m = kept[i];
-                for d in dst.iter_mut() {
+                let mut next = || {
                     let b = m.trailing_zeros() as usize;
                     m &= m - 1;
-                    *d = geometry(i, r[b]);
+                    r[b]
+                };
+                // Two pairs at a time (the kernel in two lanes, the same bits).
+                let mut twos = dst.chunks_exact_mut(2);
+                for two in &mut twos {
+                    let (j0, j1) = (next(), next());
+                    let xi = x[i];
+                    let r2 = f64x2::new([(x[j0 as usize] - xi).norm_squared(), (x[j1 as usize] - xi).norm_squared()]);
+                    let (w, f) = kernel.w_f_x2(r2.sqrt());
+                    let (w, f) = (w.to_array(), f.to_array());
+                    two[0] = Pair { w: w[0], f: f[0], j: j0 + shift };
+                    two[1] = Pair { w: w[1], f: f[1], j: j1 + shift };
+                }
+                if let [last] = twos.into_remainder() {
+                    *last = geometry(i, next());
                 }
             } else {
                 let xi = x[i];

@@ -19,6 +19,7 @@ use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cel
 use swarf_material::presets::Material;
 use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return, radial_return_cached};
 use swarf_ops::{DEFAULT_MIN_RCOND, rl_matrix};
+use wide::f64x2;
 
 use crate::particles::{Particles, flags};
 
@@ -634,34 +635,55 @@ impl Solid {
             let mut acc = Vector2::zeros();
             let mut power = 0.0;
             let mut as_power = 0.0;
-            for pr in nl.neighbours(i) {
-                let j = pr.j();
-                let kj = &kin[j];
-                let mut t = [ki.a[0] + kj.a[0], ki.a[1] + kj.a[1], ki.a[2] + kj.a[2]];
-                let vij = vi - vh[j];
-                let rji = x[j] - xi;
-                let gw = rji * pr.f;
+            // Two pairs at a time in the lanes of an f64x2: each lane computes exactly the
+            // scalar pair term, and the sums then take the lanes in neighbour order, so the
+            // bits are those of one pair at a time. An odd last pair fills both lanes.
+            let row = nl.neighbours(i);
+            let splat = f64x2::splat;
+            let (ai, ri) = (ki.a.map(splat), ki.r.map(splat));
+            let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
+            let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ki.c), splat(h), splat(eta2h2), splat(0.5));
+            let (alpha, beta, zero) = (splat(-prm.av_alpha), splat(prm.av_beta), splat(0.0));
+            for two in row.chunks(2) {
+                let (p0, p1) = (&two[0], two.last().expect("chunks are not empty"));
+                let (j0, j1) = (p0.j(), p1.j());
+                let (k0, k1) = (&kin[j0], &kin[j1]);
+                let lane = |a: f64, b: f64| f64x2::new([a, b]);
+                let mut t = [0, 1, 2].map(|c| ai[c] + lane(k0.a[c], k1.a[c]));
+                let (v0, v1, x0, x1) = (vh[j0], vh[j1], x[j0], x[j1]);
+                let (vx_, vy_) = (vix - lane(v0.x, v1.x), viy - lane(v0.y, v1.y));
+                let (rx, ry) = (lane(x0.x, x1.x) - xix, lane(x0.y, x1.y) - xiy);
+                let f = lane(p0.f, p1.f);
+                let (gx, gy) = (rx * f, ry * f);
+                let mj = lane(p.mass[j0], p.mass[j1]);
+                let mut as_term = zero;
                 if use_as {
-                    let fn_ = f_n(pr.w * inv_wdx);
-                    let r = [fn_ * (ki.r[0] + kj.r[0]), fn_ * (ki.r[1] + kj.r[1]), fn_ * (ki.r[2] + kj.r[2])];
+                    let fn_ = lane(f_n(p0.w * inv_wdx), f_n(p1.w * inv_wdx));
+                    let r = [0, 1, 2].map(|c| fn_ * (ri[c] + lane(k0.r[c], k1.r[c])));
                     for c in 0..3 {
                         t[c] += r[c];
                     }
-                    let f = Vector2::new(r[0] * gw.x + r[2] * gw.y, r[2] * gw.x + r[1] * gw.y);
-                    as_power += 0.5 * p.mass[j] * vij.dot(&f);
+                    let (fx, fy) = (r[0] * gx + r[2] * gy, r[2] * gx + r[1] * gy);
+                    as_term = half * mj * (vx_ * fx + vy_ * fy);
                 }
                 // Artificial viscosity where the pair approaches: v_ij · x_ij < 0. Without a
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
-                let vx = (-vij.dot(&rji)).min(0.0);
-                let mu = h * vx / (rji.norm_squared() + eta2h2);
-                let cbar = 0.5 * (ki.c + kj.c);
-                let rbar = 0.5 * (rho_i + rhoh[j]);
-                let pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
+                let vx = (-(vx_ * rx + vy_ * ry)).fast_min(zero);
+                let mu = h2 * vx / ((rx * rx + ry * ry) + eta2);
+                let cbar = half * (ci2 + lane(k0.c, k1.c));
+                let rbar = half * (rho_i2 + lane(rhoh[j0], rhoh[j1]));
+                let pi = (alpha * cbar * mu + beta * mu * mu) / rbar;
                 t[0] -= pi;
                 t[1] -= pi;
-                let mj = p.mass[j];
-                acc += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
-                power += 0.5 * mj * pi * vij.dot(&gw);
+                let (ax, ay) = ((t[0] * gx + t[2] * gy) * mj, (t[2] * gx + t[1] * gy) * mj);
+                let pw = half * mj * pi * (vx_ * gx + vy_ * gy);
+                let (ax, ay, pw, as_term) = (ax.to_array(), ay.to_array(), pw.to_array(), as_term.to_array());
+                for l in 0..two.len() {
+                    acc.x += ax[l];
+                    acc.y += ay[l];
+                    power += pw[l];
+                    as_power += as_term[l];
+                }
             }
             out.dv = acc + p.f_ext[i] / p.mass[i];
             out.av_power = power * p.mass[i];
