@@ -445,9 +445,26 @@ impl<const D: usize> NeighbourSearch<D> {
             let r = row(i);
             let inside = |j: u32| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize);
             if r.len() <= 64 {
+                // Two candidates at a time: r² in two lanes, summed over the components in
+                // the order of `norm_squared`, so the same bits and the same decisions.
+                let (r2v, xiv) = (f64x2::splat(r2), std::array::from_fn::<f64x2, D, _>(|c| f64x2::splat(xi[c])));
                 let mut m = 0u64;
-                for (b, &j) in r.iter().enumerate() {
-                    m |= u64::from(inside(j)) << b;
+                let mut twos = r.chunks_exact(2);
+                for (b, two) in (&mut twos).enumerate() {
+                    let (j0, j1) = (two[0] as usize, two[1] as usize);
+                    let (a0, a1) = (&x[j0], &x[j1]);
+                    let d = f64x2::new([a0[0], a1[0]]) - xiv[0];
+                    let mut d2 = d * d;
+                    for c in 1..D {
+                        let d = f64x2::new([a0[c], a1[c]]) - xiv[c];
+                        d2 += d * d;
+                    }
+                    let near = u64::from(d2.simd_lt(r2v).to_bitmask());
+                    let kept_by = u64::from(keep(i, j0)) | (u64::from(keep(i, j1)) << 1);
+                    m |= (near & kept_by) << (2 * b);
+                }
+                if let [j] = twos.remainder() {
+                    m |= u64::from(inside(*j)) << (r.len() - 1);
                 }
                 *kept = m;
             } else {

@@ -584,14 +584,22 @@ impl Solid {
         let xh = &self.xh;
         let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Kinematics| {
             let (xi, vi, rho_i) = (xh[i], vh[i], rhoh[i]);
-            let mut l = nalgebra::Matrix2::<f64>::zeros();
+            // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, written out by entry (the products of
+            // the outer product, each added to its own sum).
+            let mut l = [[0.0f64; 2]; 2];
             let mut xsph = Vector2::zeros();
             for pr in row {
                 let j = pr.j();
                 let dv = vh[j] - vi;
-                l += dv * ((xh[j] - xi) * (vol[j] * pr.f)).transpose();
+                let g = (xh[j] - xi) * (vol[j] * pr.f);
+                for a in 0..2 {
+                    for b in 0..2 {
+                        l[a][b] += dv[a] * g[b];
+                    }
+                }
                 xsph += dv * (p.mass[j] / (0.5 * (rho_i + rhoh[j])) * pr.w);
             }
+            let mut l = nalgebra::Matrix2::new(l[0][0], l[0][1], l[1][0], l[1][1]);
             if corrected {
                 l *= rl_matrix(xh, vol, i, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
             }
