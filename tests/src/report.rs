@@ -35,7 +35,7 @@ pub struct Report {
     pub cases: BTreeMap<String, BTreeMap<String, Metric>>,
     /// Every check made, in order.
     pub checks: Vec<Check>,
-    /// Wall time per suite [s].
+    /// Wall time per suite \[s\].
     pub seconds: BTreeMap<String, f64>,
 }
 

@@ -12,9 +12,9 @@ use crate::Vector;
 
 /// A radially symmetric kernel W(r, h) in `D` dimensions, normalised so that ∫W dV = 1.
 pub trait Kernel<const D: usize>: Copy + Send + Sync + 'static {
-    /// The smoothing length h [m].
+    /// The smoothing length h \[m\].
     fn h(&self) -> f64;
-    /// The radius beyond which W and all its derivatives vanish [m].
+    /// The radius beyond which W and all its derivatives vanish \[m\].
     fn support_radius(&self) -> f64;
     /// W(r) [m⁻ᵈ].
     fn w(&self, r: f64) -> f64;
@@ -63,7 +63,7 @@ pub struct CubicSpline<const D: usize> {
 impl<const D: usize> CubicSpline<D> {
     const SIGMA: f64 = cubic_sigma(D);
 
-    /// The kernel with smoothing length `h` > 0 [m].
+    /// The kernel with smoothing length `h` > 0 \[m\].
     pub fn new(h: f64) -> Self {
         assert!(h > 0.0 && h.is_finite(), "smoothing length must be positive and finite, got {h}");
         Self { h, inv_h: 1.0 / h, norm: Self::SIGMA / h.powi(D as i32) }
@@ -155,7 +155,7 @@ pub struct WendlandC2<const D: usize> {
 impl<const D: usize> WendlandC2<D> {
     const SIGMA: f64 = wendland_sigma(D);
 
-    /// The kernel with smoothing length `h` > 0 [m].
+    /// The kernel with smoothing length `h` > 0 \[m\].
     pub fn new(h: f64) -> Self {
         assert!(h > 0.0 && h.is_finite(), "smoothing length must be positive and finite, got {h}");
         Self { h, inv_h: 1.0 / h, norm: Self::SIGMA / h.powi(D as i32) }

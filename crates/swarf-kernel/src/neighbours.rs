@@ -39,7 +39,7 @@ impl Pair {
 pub struct NeighbourList<const D: usize> {
     offsets: Vec<usize>,
     pairs: Vec<Pair>,
-    /// The positions the pairs were formed at [m].
+    /// The positions the pairs were formed at \[m\].
     x: Vec<Vector<D>>,
 }
 
@@ -72,16 +72,16 @@ impl<const D: usize> NeighbourList<D> {
     pub fn neighbours(&self, i: usize) -> &[Pair] {
         &self.pairs[self.offsets[i]..self.offsets[i + 1]]
     }
-    /// The positions the pairs were formed at [m], one per particle.
+    /// The positions the pairs were formed at \[m\], one per particle.
     pub fn positions(&self) -> &[Vector<D>] {
         &self.x
     }
-    /// r_ji = x_j − x_i of the pair `p` of particle `i` [m].
+    /// r_ji = x_j − x_i of the pair `p` of particle `i` \[m\].
     #[inline]
     pub fn rji(&self, i: usize, p: &Pair) -> Vector<D> {
         self.x[p.j()] - self.x[i]
     }
-    /// r = |r_ji| [m]: the distance the kernel was evaluated at, with its bits.
+    /// r = |r_ji| \[m\]: the distance the kernel was evaluated at, with its bits.
     #[inline]
     pub fn r(&self, i: usize, p: &Pair) -> f64 {
         self.rji(i, p).norm()
@@ -312,8 +312,8 @@ pub struct NeighbourSearch<const D: usize> {
 }
 
 impl<const D: usize> NeighbourSearch<D> {
-    /// A search for neighbours closer than `radius` [m] (pairs with r² < radius²), with a
-    /// skin ≥ 0 [m] for reusing candidate lists between calls (0: rebuild on every call).
+    /// A search for neighbours closer than `radius` \[m\] (pairs with r² < radius²), with a
+    /// skin ≥ 0 \[m\] for reusing candidate lists between calls (0: rebuild on every call).
     pub fn new(radius: f64, skin: f64) -> Self {
         assert!(radius > 0.0 && radius.is_finite(), "search radius must be positive, got {radius}");
         assert!(skin >= 0.0 && skin.is_finite(), "skin must be ≥ 0, got {skin}");
@@ -330,7 +330,7 @@ impl<const D: usize> NeighbourSearch<D> {
         }
     }
 
-    /// The search radius [m].
+    /// The search radius \[m\].
     pub fn radius(&self) -> f64 {
         self.radius
     }
@@ -618,7 +618,7 @@ fn prefix_sum(counts: impl ExactSizeIterator<Item = usize>, offsets: &mut Vec<us
     }
 }
 
-/// The permutation that sorts particles by cell of side `cell` [m] (each cell in index
+/// The permutation that sorts particles by cell of side `cell` \[m\] (each cell in index
 /// order): `perm[k]` is the old index of the particle that goes to place `k`. Reordering
 /// particle arrays by it keeps neighbours close in memory.
 pub fn cell_sort_permutation<const D: usize>(x: &[Vector<D>], cell: f64) -> Vec<usize> {

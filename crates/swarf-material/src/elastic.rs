@@ -3,7 +3,7 @@
 /// Young's modulus and Poisson's ratio of an isotropic solid.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Elastic {
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub young: f64,
     /// Poisson's ratio ν [–], −1 < ν < 0.5.
     pub poisson: f64,
@@ -12,11 +12,11 @@ pub struct Elastic {
 }
 
 impl Elastic {
-    /// Bulk modulus K = E / (3 (1 − 2ν)) [Pa].
+    /// Bulk modulus K = E / (3 (1 − 2ν)) \[Pa\].
     pub fn bulk_modulus(&self) -> f64 {
         self.young / (3.0 * (1.0 - 2.0 * self.poisson))
     }
-    /// Shear modulus G = E / (2 (1 + ν)) [Pa].
+    /// Shear modulus G = E / (2 (1 + ν)) \[Pa\].
     pub fn shear_modulus(&self) -> f64 {
         self.young / (2.0 * (1.0 + self.poisson))
     }
@@ -28,7 +28,7 @@ impl Elastic {
     pub fn p_wave_speed(&self) -> f64 {
         ((self.bulk_modulus() + 4.0 / 3.0 * self.shear_modulus()) / self.density).sqrt()
     }
-    /// Pressure p = c0² (ρ − ρ0) [Pa] at density ρ [kg m⁻³].
+    /// Pressure p = c0² (ρ − ρ0) \[Pa\] at density ρ [kg m⁻³].
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
         self.bulk_modulus() / self.density * (rho - self.density)

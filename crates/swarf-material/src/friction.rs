@@ -14,10 +14,10 @@ pub struct FrictionState<const D: usize> {
 }
 
 /// One step of the stick predictor and Coulomb return. `f_old`: the particle's friction
-/// force of the previous step (zero on first contact) [N]; `v_t`: the tangential slip
+/// force of the previous step (zero on first contact) \[N\]; `v_t`: the tangential slip
 /// velocity relative to the tool [m s⁻¹]; `f_n`: the magnitude of the normal contact force
-/// [N]; `mu` ≥ 0: the friction coefficient; `kappa`: the penalty factor; `mass` [kg];
-/// `dt` [s].
+/// \[N\]; `mu` ≥ 0: the friction coefficient; `kappa`: the penalty factor; `mass` \[kg\];
+/// `dt` \[s\].
 #[inline]
 pub fn coulomb_friction<const D: usize>(
     f_old: [f64; D],

@@ -10,9 +10,9 @@
 /// Johnson–Cook parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JohnsonCook {
-    /// Initial yield stress A [Pa].
+    /// Initial yield stress A \[Pa\].
     pub a: f64,
-    /// Hardening modulus B [Pa].
+    /// Hardening modulus B \[Pa\].
     pub b: f64,
     /// Strain-rate sensitivity C [–].
     pub c: f64,
@@ -22,18 +22,18 @@ pub struct JohnsonCook {
     pub n: f64,
     /// Reference strain rate ε̇_0 [s⁻¹].
     pub eps_dot_0: f64,
-    /// Reference (room) temperature T_r [K].
+    /// Reference (room) temperature T_r \[K\].
     pub t_ref: f64,
-    /// Melting temperature T_m [K].
+    /// Melting temperature T_m \[K\].
     pub t_melt: f64,
 }
 
 /// The flow stress and its partial derivatives at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowStress {
-    /// σ_y [Pa].
+    /// σ_y \[Pa\].
     pub sigma: f64,
-    /// ∂σ_y/∂ε_p [Pa]; +∞ at ε_p = 0 when n < 1.
+    /// ∂σ_y/∂ε_p \[Pa\]; +∞ at ε_p = 0 when n < 1.
     pub d_eps: f64,
     /// ∂σ_y/∂ε̇_p [Pa s].
     pub d_rate: f64,
@@ -42,7 +42,7 @@ pub struct FlowStress {
 }
 
 impl JohnsonCook {
-    /// Strain-hardening factor A + B ε_p^n [Pa] and its derivative.
+    /// Strain-hardening factor A + B ε_p^n \[Pa\] and its derivative.
     #[inline]
     fn hardening(&self, eps: f64) -> (f64, f64) {
         let eps = eps.max(0.0);
@@ -88,7 +88,7 @@ impl JohnsonCook {
         (value, slope)
     }
 
-    /// The hardening factor A + B ε_p^n alone [Pa].
+    /// The hardening factor A + B ε_p^n alone \[Pa\].
     #[inline]
     pub fn hardening_factor(&self, eps: f64) -> f64 {
         self.hardening(eps).0
@@ -111,7 +111,7 @@ impl JohnsonCook {
         FlowStress { sigma: h * r * th, d_eps, d_rate: h * dr * th, d_temp: 0.0 }
     }
 
-    /// σ_y(ε_p, ε̇_p, T) [Pa].
+    /// σ_y(ε_p, ε̇_p, T) \[Pa\].
     #[inline]
     pub fn sigma(&self, eps: f64, eps_dot: f64, t: f64) -> f64 {
         self.hardening(eps).0 * self.rate(eps_dot).0 * self.thermal(t).0

@@ -13,26 +13,26 @@ use crate::JohnsonCook;
 
 const SQRT_2_3: f64 = 0.816_496_580_927_726;
 
-/// A plane-strain stress deviator [Pa]: xx, yy, zz (out of plane) and the shear xy.
+/// A plane-strain stress deviator \[Pa\]: xx, yy, zz (out of plane) and the shear xy.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Deviator {
-    /// S_xx [Pa].
+    /// S_xx \[Pa\].
     pub xx: f64,
-    /// S_yy [Pa].
+    /// S_yy \[Pa\].
     pub yy: f64,
-    /// S_zz [Pa].
+    /// S_zz \[Pa\].
     pub zz: f64,
-    /// S_xy [Pa].
+    /// S_xy \[Pa\].
     pub xy: f64,
 }
 
 impl Deviator {
-    /// ‖S‖ = sqrt(S:S) = sqrt(S_xx² + S_yy² + S_zz² + 2 S_xy²) [Pa].
+    /// ‖S‖ = sqrt(S:S) = sqrt(S_xx² + S_yy² + S_zz² + 2 S_xy²) \[Pa\].
     #[inline]
     pub fn norm(&self) -> f64 {
         (self.xx * self.xx + self.yy * self.yy + self.zz * self.zz + 2.0 * self.xy * self.xy).sqrt()
     }
-    /// The von Mises stress sqrt(3/2) ‖S‖ [Pa].
+    /// The von Mises stress sqrt(3/2) ‖S‖ \[Pa\].
     #[inline]
     pub fn von_mises(&self) -> f64 {
         1.224_744_871_391_589 * self.norm()
@@ -52,7 +52,7 @@ impl Deviator {
             xy: self.xy + k * rate.xy,
         }
     }
-    /// Elastic strain energy density S:S / (4G) [J m⁻³] for shear modulus `g` [Pa].
+    /// Elastic strain energy density S:S / (4G) [J m⁻³] for shear modulus `g` \[Pa\].
     #[inline]
     pub fn energy_density(&self, g: f64) -> f64 {
         let n = self.norm();
@@ -91,7 +91,7 @@ pub struct ReturnMapping {
     pub d_eps_p: f64,
     /// Plastic strain rate ε̇_p = Δε_p / Δt [s⁻¹].
     pub eps_dot: f64,
-    /// The flow stress at the returned state [Pa] (at the old strain and zero rate for an
+    /// The flow stress at the returned state \[Pa\] (at the old strain and zero rate for an
     /// elastic step).
     pub flow_stress: f64,
     /// Newton or bisection iterations taken (0 for an elastic step).
@@ -112,7 +112,7 @@ pub enum ReturnError {
     /// The bracketed iteration did not meet its tolerance.
     #[error("radial return did not converge: residual {residual:e} Pa after {iterations} iterations")]
     NoConvergence {
-        /// |g(Δλ)| at the last iterate [Pa].
+        /// |g(Δλ)| at the last iterate \[Pa\].
         residual: f64,
         /// Iterations taken.
         iterations: u32,
@@ -131,7 +131,7 @@ pub enum ReturnError {
 pub const MAX_ITERATIONS: u32 = 200;
 
 /// Returns the trial deviator `s` to the yield surface of `jc` at plastic strain `eps_p`,
-/// temperature `t` [K], time step `dt` [s] and shear modulus `g` [Pa].
+/// temperature `t` \[K\], time step `dt` \[s\] and shear modulus `g` \[Pa\].
 pub fn radial_return(
     s: Deviator,
     eps_p: f64,

@@ -68,7 +68,7 @@ const fn sym_pairs(d: usize) -> &'static [(usize, usize)] {
 impl<const D: usize> FmfsCorrection<D> {
     const PAIRS: &'static [(usize, usize)] = sym_pairs(D);
 
-    /// Empty, with the default singularity threshold [`DEFAULT_MIN_RCOND`].
+    /// Empty, with the default singularity threshold [`DEFAULT_MIN_RCOND`](crate::DEFAULT_MIN_RCOND).
     pub fn new() -> Self {
         Self::with_min_rcond(DEFAULT_MIN_RCOND)
     }

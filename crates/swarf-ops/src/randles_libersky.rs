@@ -92,7 +92,7 @@ impl<const D: usize> Renormalisation<D> {
 }
 
 /// Particle `i`'s M_i = Σ_j V_j r_ji ⊗ ∇W_ij from its row of neighbours, the positions `x`
-/// [m] the row was formed at and the volumes `vol` [m^d], inverted as in
+/// \[m\] the row was formed at and the volumes `vol` [m^d], inverted as in
 /// [`Renormalisation::compute`] (for a pass that forms the rows itself, for example fused
 /// with the neighbour search).
 pub fn rl_matrix<const D: usize>(x: &[Vector<D>], vol: &[f64], i: usize, row: &[Pair], min_rcond: f64) -> RlMatrix<D> {
@@ -134,7 +134,7 @@ pub fn surface_indicator<const D: usize>(rl: &Renormalisation<D>, par: Par, out:
 /// candidate: a particle stays a surface particle only if no neighbour j lies in it, that is
 /// neither |r_ji| < √2 h with the angle between r_ji and n below 45°, nor |r_ji| ≥ √2 h with
 /// |x_j − (x_i + h n)| < h. Particles with λ < 0.2 are surface particles without the test.
-/// `h` is the smoothing length [m]; `out[i]` is true for surface particles.
+/// `h` is the smoothing length \[m\]; `out[i]` is true for surface particles.
 pub fn surface_refined<const D: usize>(
     rl: &Renormalisation<D>,
     lambda: &[f64],

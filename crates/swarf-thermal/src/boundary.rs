@@ -5,7 +5,7 @@ pub const STEFAN_BOLTZMANN: f64 = 5.67e-8;
 
 /// A heat flux leaving an open surface, q(T_s) [W m⁻²].
 pub trait SurfaceFlux: Sync {
-    /// q at surface temperature `t` [K].
+    /// q at surface temperature `t` \[K\].
     fn flux(&self, t: f64) -> f64;
 }
 
@@ -14,7 +14,7 @@ pub trait SurfaceFlux: Sync {
 pub struct Convection {
     /// Convection coefficient h_c [W m⁻² K⁻¹].
     pub h: f64,
-    /// Ambient temperature T∞ [K].
+    /// Ambient temperature T∞ \[K\].
     pub ambient: f64,
 }
 
@@ -32,7 +32,7 @@ pub struct Radiation {
     pub emissivity: f64,
     /// Stefan–Boltzmann constant [W m⁻² K⁻⁴].
     pub sigma: f64,
-    /// Ambient temperature T∞ [K].
+    /// Ambient temperature T∞ \[K\].
     pub ambient: f64,
 }
 
@@ -54,7 +54,7 @@ impl<A: SurfaceFlux, B: SurfaceFlux> SurfaceFlux for SurfaceSum<A, B> {
     }
 }
 
-/// The surface area a particle of a 2D body represents, per metre of depth [m]: its
+/// The surface area a particle of a 2D body represents, per metre of depth \[m\]: its
 /// spacing Δx (the rule of `thermal.md`, Δx^(d−1)).
 #[inline]
 pub fn surface_area_2d(dx: f64) -> f64 {
@@ -87,7 +87,7 @@ pub fn add_surface_loss(
 /// temperature reset; the heat this removes is counted.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dirichlet {
-    /// The held temperature [K].
+    /// The held temperature \[K\].
     pub value: f64,
 }
 

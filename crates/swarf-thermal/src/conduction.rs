@@ -16,7 +16,7 @@ pub enum ThermalModel {
     Enhanced,
 }
 
-/// The explicit stability limit Δt_th = 0.1 ρ c_p h² / k [s], the smallest over particles
+/// The explicit stability limit Δt_th = 0.1 ρ c_p h² / k \[s\], the smallest over particles
 /// with `rho_cp[i]` = ρ c_p [J m⁻³ K⁻¹] and `k[i]` [W m⁻¹ K⁻¹].
 pub fn thermal_step_limit(rho_cp: &[f64], k: &[f64], h: f64) -> f64 {
     rho_cp.iter().zip(k).filter(|(_, k)| **k > 0.0).map(|(c, k)| 0.1 * c * h * h / k).fold(f64::INFINITY, f64::min)
@@ -28,7 +28,7 @@ pub struct Conduction<const D: usize> {
     /// Surface threshold λ_s.
     pub lambda_s: f64,
     /// With `Some(h)`, candidates λ < λ_s are refined by Marrone's scan-region test with
-    /// smoothing length h [m]; with `None`, λ < λ_s alone decides.
+    /// smoothing length h \[m\]; with `None`, λ < λ_s alone decides.
     pub refine_with_h: Option<f64>,
     rl: Renormalisation<D>,
     fm: FmfsCorrection<D>,

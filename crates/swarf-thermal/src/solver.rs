@@ -36,11 +36,11 @@ impl HeatAudit {
 
 /// Heat conduction on a fixed cloud of one material.
 pub struct HeatSolver<const D: usize> {
-    /// Temperatures [K].
+    /// Temperatures \[K\].
     pub t: Vec<f64>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Which Laplacian.
     pub model: ThermalModel,
@@ -112,13 +112,13 @@ impl<const D: usize> HeatSolver<D> {
         s
     }
 
-    /// Holds the particles with `fixed[i]` at `value` [K].
+    /// Holds the particles with `fixed[i]` at `value` \[K\].
     pub fn with_dirichlet(self, fixed: Vec<bool>, value: f64) -> Self {
         let values = vec![value; fixed.len()];
         self.with_dirichlet_values(fixed, values)
     }
 
-    /// Holds each particle with `fixed[i]` at its own `values[i]` [K].
+    /// Holds each particle with `fixed[i]` at its own `values[i]` \[K\].
     pub fn with_dirichlet_values(mut self, fixed: Vec<bool>, values: Vec<f64>) -> Self {
         for i in 0..fixed.len() {
             if fixed[i] {
@@ -236,7 +236,7 @@ impl<const D: usize> HeatSolver<D> {
         self.time += dt;
     }
 
-    /// Steps until `t_end` [s], the last step shortened to land on it.
+    /// Steps until `t_end` \[s\], the last step shortened to land on it.
     pub fn run_until(&mut self, t_end: f64) {
         let dt = self.dt;
         while self.time < t_end - 1e-12 * t_end {

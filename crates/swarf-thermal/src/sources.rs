@@ -1,7 +1,7 @@
 //! Volumetric heat sources [W m⁻³].
 
 /// Plastic heating Q_plast = χ σ_y ε̇_p [W m⁻³]: `chi` the fraction of plastic work turned
-/// into heat, `sigma_y` [Pa], `eps_dot` [s⁻¹].
+/// into heat, `sigma_y` \[Pa\], `eps_dot` [s⁻¹].
 #[inline]
 pub fn plastic_heat(chi: f64, sigma_y: f64, eps_dot: f64) -> f64 {
     chi * sigma_y * eps_dot

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 pub struct SolidMaterial {
     /// Density ρ0 [kg m⁻³].
     pub density: f64,
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub young: f64,
     /// Poisson's ratio ν [–].
     pub poisson: f64,
@@ -17,9 +17,9 @@ pub struct SolidMaterial {
     pub conductivity: f64,
     /// Specific heat c_p [J kg⁻¹ K⁻¹].
     pub specific_heat: f64,
-    /// Johnson–Cook A [Pa].
+    /// Johnson–Cook A \[Pa\].
     pub jc_a: f64,
-    /// Johnson–Cook B [Pa].
+    /// Johnson–Cook B \[Pa\].
     pub jc_b: f64,
     /// Johnson–Cook C [–].
     pub jc_c: f64,
@@ -29,9 +29,9 @@ pub struct SolidMaterial {
     pub jc_n: f64,
     /// Reference strain rate ε̇_0 [s⁻¹].
     pub reference_strain_rate: f64,
-    /// Reference temperature T_r [K].
+    /// Reference temperature T_r \[K\].
     pub reference_temperature: f64,
-    /// Melting temperature T_m [K].
+    /// Melting temperature T_m \[K\].
     pub melting_temperature: f64,
     /// Fraction of plastic work turned into heat χ [–].
     pub taylor_quinney: f64,
@@ -41,13 +41,13 @@ pub struct SolidMaterial {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Workpiece {
-    /// Length l_x [m].
+    /// Length l_x \[m\].
     pub length: f64,
-    /// Height l_y [m].
+    /// Height l_y \[m\].
     pub height: f64,
     /// Particles over the height; Δx = l_y / (n − 1).
     pub particles_over_height: usize,
-    /// Uncut chip thickness t_u [m].
+    /// Uncut chip thickness t_u \[m\].
     pub uncut_chip_thickness: f64,
     /// Material.
     pub material: SolidMaterial,
@@ -61,9 +61,9 @@ pub struct Tool {
     pub rake_angle_deg: f64,
     /// Clearance angle α [°].
     pub clearance_angle_deg: f64,
-    /// Cutting-edge radius r_β [m].
+    /// Cutting-edge radius r_β \[m\].
     pub edge_radius: f64,
-    /// Length of the rake and flank faces [m].
+    /// Length of the rake and flank faces \[m\].
     pub size: f64,
     /// Cutting speed v_c [m s⁻¹] (318.5 m/min = 5.3083 m/s).
     pub speed: f64,
@@ -79,7 +79,7 @@ pub struct Tool {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Cut {
-    /// Cut distance l_c [m].
+    /// Cut distance l_c \[m\].
     pub distance: f64,
     /// Start of the steady window, as a fraction of the cut distance [–].
     pub steady_from: f64,
@@ -111,7 +111,7 @@ pub enum ModelName {
 pub struct Thermal {
     /// "reference" or "enhanced".
     pub model: ModelName,
-    /// Ambient and initial temperature T∞ [K].
+    /// Ambient and initial temperature T∞ \[K\].
     pub ambient: f64,
     /// Convection coefficient h_c [W m⁻² K⁻¹].
     pub convection: f64,
@@ -376,7 +376,7 @@ impl Case {
         Ok(())
     }
 
-    /// The particle spacing Δx [m].
+    /// The particle spacing Δx \[m\].
     pub fn dx(&self) -> f64 {
         self.workpiece.height / (self.workpiece.particles_over_height - 1) as f64
     }

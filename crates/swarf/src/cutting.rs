@@ -26,21 +26,21 @@ pub struct Summary {
     /// The steady window [mm of cut].
     pub steady_window_mm: [f64; 2],
     /// Mean temperature of the workpiece particles in the rake-face probe (along the rake
-    /// face from the edge over t_u, up to 2 Δx from the face) at the end [K].
+    /// face from the edge over t_u, up to 2 Δx from the face) at the end \[K\].
     pub rake_face_temperature_chip_k: f64,
-    /// The same for the tool particles on the other side of the face [K].
+    /// The same for the tool particles on the other side of the face \[K\].
     pub rake_face_temperature_tool_k: f64,
     /// Chip thickness at the end: the largest distance from the rake face of a chip particle
-    /// between t_u and 3 t_u up the face, plus Δx/2 [mm].
+    /// between t_u and 3 t_u up the face, plus Δx/2 \[mm\].
     pub chip_thickness_mm: f64,
     /// Tool–chip contact length at the end: the farthest workpiece particle in contact
-    /// with the rake face, measured along it from the edge [mm].
+    /// with the rake face, measured along it from the edge \[mm\].
     pub contact_length_mm: f64,
     /// Height of the chip at the end: the highest workpiece particle above the rake face's
-    /// lower end, measured along the face [mm]. A chip that curls away from the face has
+    /// lower end, measured along the face \[mm\]. A chip that curls away from the face has
     /// contact_length_mm well below this.
     pub chip_height_mm: f64,
-    /// Largest temperature [K].
+    /// Largest temperature \[K\].
     pub max_temperature_k: f64,
     /// Largest plastic strain [–].
     pub max_plastic_strain: f64,
@@ -52,7 +52,7 @@ pub struct Summary {
     pub particles: usize,
     /// Steps taken.
     pub steps: u64,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_seconds: f64,
     /// Particle-steps per second.
     pub particle_steps_per_second: f64,
@@ -229,15 +229,15 @@ fn frame(series: &mut VtuSeries, solid: &Solid, contact: &ToolContact) -> std::i
 /// The rake-face probe of `cases.md` and the chip's shape, at the solver's current time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Probe {
-    /// Mean temperature of the chip particles in the probe [K].
+    /// Mean temperature of the chip particles in the probe \[K\].
     pub chip_temperature: f64,
-    /// Mean temperature of the tool particles in the probe [K].
+    /// Mean temperature of the tool particles in the probe \[K\].
     pub tool_temperature: f64,
-    /// Chip thickness [m].
+    /// Chip thickness \[m\].
     pub chip_thickness: f64,
-    /// Contact length along the rake face [m].
+    /// Contact length along the rake face \[m\].
     pub contact_length: f64,
-    /// Chip height along the rake face [m].
+    /// Chip height along the rake face \[m\].
     pub chip_height: f64,
 }
 

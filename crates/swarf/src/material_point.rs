@@ -8,17 +8,17 @@ use swarf_material::{Deviator, ReturnError, radial_return};
 /// The state of one material point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MaterialPoint {
-    /// Stress deviator [Pa].
+    /// Stress deviator \[Pa\].
     pub s: Deviator,
     /// Equivalent plastic strain [–].
     pub eps_p: f64,
     /// Plastic strain rate of the last step [s⁻¹].
     pub eps_dot: f64,
-    /// Temperature [K].
+    /// Temperature \[K\].
     pub temp: f64,
     /// Density [kg m⁻³].
     pub rho: f64,
-    /// Flow stress of the last step [Pa].
+    /// Flow stress of the last step \[Pa\].
     pub flow_stress: f64,
     ds_prev: Deviator,
 }
@@ -37,7 +37,7 @@ impl MaterialPoint {
         }
     }
 
-    /// One step of length `dt` [s] under the constant velocity gradient `l` [s⁻¹]
+    /// One step of length `dt` \[s\] under the constant velocity gradient `l` [s⁻¹]
     /// (`l[a][b]` = ∂v_a/∂x_b): predictor with the last rate, rate at the half step,
     /// corrector, then (if `plastic`) the radial return and adiabatic heating
     /// ρ c_p ΔT = χ σ_y Δε_p.

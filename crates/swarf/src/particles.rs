@@ -1,6 +1,6 @@
 //! Particle state as structure-of-arrays.
 //!
-//! Every per-particle field is declared once, in [`particle_fields!`]; the struct, its
+//! Every per-particle field is declared once, in `particle_fields!` (below); the struct, its
 //! length check and the permutation that re-sorts particles are generated from that one
 //! list, so a field cannot be forgotten when particles are reordered.
 
@@ -63,7 +63,7 @@ macro_rules! particle_fields {
 }
 
 particle_fields! {
-    /// Position x [m].
+    /// Position x \[m\].
     x: Vector2<f64> = Vector2::zeros(),
     /// Velocity v [m s⁻¹].
     v: Vector2<f64> = Vector2::zeros(),
@@ -71,13 +71,13 @@ particle_fields! {
     rho: f64 = 0.0,
     /// Mass m [kg per metre of depth].
     mass: f64 = 0.0,
-    /// Stress deviator S [Pa].
+    /// Stress deviator S \[Pa\].
     s: Deviator = Deviator::default(),
     /// Equivalent plastic strain ε_p [–].
     eps_p: f64 = 0.0,
     /// Equivalent plastic strain rate ε̇_p of the last step [s⁻¹].
     eps_dot: f64 = 0.0,
-    /// Temperature T [K].
+    /// Temperature T \[K\].
     temp: f64 = 0.0,
     /// Plastic heat source of the last step, χ σ_y ε̇_p [W m⁻³].
     q_plastic: f64 = 0.0,
@@ -87,7 +87,7 @@ particle_fields! {
     f_ext: Vector2<f64> = Vector2::zeros(),
     /// Tangential friction force of the previous step (stick predictor memory) [N m⁻¹].
     f_fric: Vector2<f64> = Vector2::zeros(),
-    /// Initial position [m]; clamped particles are held there.
+    /// Initial position \[m\]; clamped particles are held there.
     x0: Vector2<f64> = Vector2::zeros(),
     /// Bit flags, see [`flags`].
     flags: u8 = 0,
@@ -119,7 +119,7 @@ impl Particles {
         i
     }
 
-    /// Appends the points of a square lattice of spacing `dx` [m] with `count` points along
+    /// Appends the points of a square lattice of spacing `dx` \[m\] with `count` points along
     /// x and y from `origin` that satisfy `keep`, each with mass ρ Δx² (per metre of depth).
     /// Returns the index range added.
     pub fn add_lattice(

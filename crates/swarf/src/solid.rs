@@ -26,7 +26,7 @@ use crate::particles::{Particles, flags};
 /// Numerical parameters of the solid solver; the same for every case.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolidParams {
-    /// Initial particle spacing Δx [m].
+    /// Initial particle spacing Δx \[m\].
     pub dx: f64,
     /// Smoothing length over spacing, h/Δx [–].
     pub h_over_dx: f64,
@@ -44,7 +44,7 @@ pub struct SolidParams {
     pub xsph: f64,
     /// Courant number C_cfl [–].
     pub cfl: f64,
-    /// Largest time step [s].
+    /// Largest time step \[s\].
     pub dt_max: f64,
     /// Speed added to c0 in the Courant limit: the cutting speed, or the largest initial
     /// particle speed [m s⁻¹].
@@ -55,7 +55,7 @@ pub struct SolidParams {
     pub plasticity: bool,
     /// Neighbour-list skin over Δx [–] (a pure speed-up: the lists are identical).
     pub skin_over_dx: f64,
-    /// A particle outside this box is an instability [m].
+    /// A particle outside this box is an instability \[m\].
     pub domain_min: Vector2<f64>,
     /// See `domain_min`.
     pub domain_max: Vector2<f64>,
@@ -89,7 +89,7 @@ impl SolidParams {
         }
     }
 
-    /// Smoothing length h [m].
+    /// Smoothing length h \[m\].
     pub fn h(&self) -> f64 {
         self.h_over_dx * self.dx
     }
@@ -132,7 +132,7 @@ impl Energies {
     }
 }
 
-/// Wall time spent per phase of the step since the solver was made [s]: where the time
+/// Wall time spent per phase of the step since the solver was made \[s\]: where the time
 /// goes (`docs/performance.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
@@ -167,7 +167,7 @@ impl PhaseTimes {
             ("diagnostics", self.diagnostics),
         ]
     }
-    /// The sum of all phases [s].
+    /// The sum of all phases \[s\].
     pub fn total(&self) -> f64 {
         self.named().iter().map(|p| p.1).sum()
     }
@@ -191,7 +191,7 @@ pub enum StepError {
     Unstable {
         /// Step number.
         step: u64,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The particle's id (its index at creation).
         particle: u32,
@@ -203,7 +203,7 @@ pub enum StepError {
     RadialReturn {
         /// Step number.
         step: u64,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The particle's id.
         particle: u32,
@@ -217,9 +217,9 @@ pub enum StepError {
 pub struct StepInfo {
     /// Step number after the step.
     pub step: u64,
-    /// Simulated time after the step [s].
+    /// Simulated time after the step \[s\].
     pub time: f64,
-    /// The step taken [s].
+    /// The step taken \[s\].
     pub dt: f64,
     /// True when the neighbour candidates were rebuilt.
     pub rebuilt: bool,
@@ -228,7 +228,7 @@ pub struct StepInfo {
 /// Forces from outside the SPH body (a tool, loads), evaluated at the half step.
 pub trait ExternalForces {
     /// Writes the force on every particle into `f` [N m⁻¹] from the half-step positions
-    /// and velocities at time `t` [s] with step `dt` [s]; `state` gives access to the
+    /// and velocities at time `t` \[s\] with step `dt` \[s\]; `state` gives access to the
     /// particle arrays (friction memory, masses).
     fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles);
 }
@@ -273,11 +273,11 @@ pub struct Solid {
     pub params: SolidParams,
     /// The material of every particle.
     pub material: Material,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// Steps taken.
     pub step: u64,
-    /// The time step [s].
+    /// The time step \[s\].
     pub dt: f64,
     /// Energies so far.
     pub energy: Energies,
@@ -869,7 +869,7 @@ impl Solid {
         )
     }
 
-    /// The smallest distance between two neighbouring particles of the last step [m].
+    /// The smallest distance between two neighbouring particles of the last step \[m\].
     pub fn min_pair_distance(&self) -> f64 {
         // The workpiece's rows (after a thermal refresh the tool's follow them).
         let nl = &self.nl;

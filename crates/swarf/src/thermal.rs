@@ -19,7 +19,7 @@ pub struct ThermalSetup {
     pub dirichlet_clamped: bool,
     /// Open surfaces lose heat by convection and radiation.
     pub surface_losses: bool,
-    /// Ambient temperature T∞ [K].
+    /// Ambient temperature T∞ \[K\].
     pub ambient: f64,
     /// Convection coefficient h_c [W m⁻² K⁻¹].
     pub convection: f64,
@@ -61,11 +61,11 @@ pub const CONDUCTION_EVERY: u32 = 20;
 /// carry temperature only.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RigidBody {
-    /// Positions at t = 0 [m].
+    /// Positions at t = 0 \[m\].
     pub x0: Vec<Vector2<f64>>,
     /// Velocity [m s⁻¹].
     pub velocity: Vector2<f64>,
-    /// Temperatures [K].
+    /// Temperatures \[K\].
     pub temp: Vec<f64>,
     /// Particles held at the ambient temperature (the faces in the holder) when the
     /// model has Dirichlet layers.
@@ -79,7 +79,7 @@ pub struct RigidBody {
 }
 
 impl RigidBody {
-    /// Position of particle `i` at time `t` [m].
+    /// Position of particle `i` at time `t` \[m\].
     #[inline]
     pub fn position(&self, i: usize, t: f64) -> Vector2<f64> {
         self.x0[i] + self.velocity * t
@@ -137,7 +137,7 @@ pub struct Thermal {
     area: Vec<f64>,
     rho_cp: Vec<f64>,
     vol: Vec<f64>,
-    /// The tool's particles' positions at the last refresh [m] (the workpiece's are the
+    /// The tool's particles' positions at the last refresh \[m\] (the workpiece's are the
     /// solid's half-step positions, which its list keeps).
     tool_x: Vec<Vector2<f64>>,
     /// dT/dt of the last step [K s⁻¹].
@@ -150,7 +150,7 @@ pub struct Thermal {
     loss_power: f64,
     /// The surface flags of the last conduction evaluation.
     surface: Vec<bool>,
-    /// Temperatures at the half step [K].
+    /// Temperatures at the half step \[K\].
     pub(crate) t_half: Vec<f64>,
     /// The search for the pairs between the bodies, and the search over the tool alone.
     search: Option<NeighbourSearch<2>>,
@@ -163,7 +163,7 @@ pub struct Thermal {
 
 impl Thermal {
     /// Coupling for the particles `p` of one material with conductivity `k`
-    /// [W m⁻¹ K⁻¹] and specific heat `cp` [J kg⁻¹ K⁻¹] at spacing `dx` [m].
+    /// [W m⁻¹ K⁻¹] and specific heat `cp` [J kg⁻¹ K⁻¹] at spacing `dx` \[m\].
     /// Held (Dirichlet) particles are set to the ambient temperature.
     pub fn new(setup: ThermalSetup, p: &mut Particles, k: f64, cp: f64, dx: f64, h: f64) -> Self {
         let n = p.len();
@@ -239,7 +239,7 @@ impl Thermal {
     }
 
     /// Δt_th = 0.2 Δx² / α_max with α = k / (ρ c_p) over the workpiece (at ρ0) and the
-    /// tool (`mechanics.md`) [s].
+    /// tool (`mechanics.md`) \[s\].
     pub fn step_limit(&self, rho0: f64) -> f64 {
         let mut alpha = self.conductivity / (rho0 * self.specific_heat);
         if let Some(t) = &self.tool {
@@ -431,7 +431,7 @@ impl Thermal {
         Ok(())
     }
 
-    /// The conduction interval in mechanical steps for step `dt` [s]: the setup's k,
+    /// The conduction interval in mechanical steps for step `dt` \[s\]: the setup's k,
     /// capped so that k Δt stays within the thermal step limit.
     pub fn conduction_interval(&self, rho0: f64, dt: f64) -> u64 {
         let cap = (self.step_limit(rho0) / dt).floor().max(1.0) as u64;

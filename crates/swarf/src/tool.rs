@@ -17,22 +17,22 @@ use crate::solid::ExternalForces;
 /// The shape of the tool.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ToolGeometry {
-    /// Rake angle γ [rad].
+    /// Rake angle γ \[rad\].
     pub rake: f64,
-    /// Clearance angle α [rad].
+    /// Clearance angle α \[rad\].
     pub clearance: f64,
-    /// Cutting-edge radius r_β [m].
+    /// Cutting-edge radius r_β \[m\].
     pub edge_radius: f64,
-    /// Length of the rake and flank faces from the edge [m] (the tool's size).
+    /// Length of the rake and flank faces from the edge \[m\] (the tool's size).
     pub size: f64,
-    /// Position of the lowest point of the edge arc at t = 0 [m].
+    /// Position of the lowest point of the edge arc at t = 0 \[m\].
     pub edge: Vector2<f64>,
 }
 
 /// The nearest feature of the tool outline to a point inside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Penetration {
-    /// Signed distance to the outline, negative inside [m].
+    /// Signed distance to the outline, negative inside \[m\].
     pub gap: f64,
     /// Outward unit normal of the nearest feature.
     pub normal: Vector2<f64>,
@@ -184,14 +184,14 @@ pub struct ToolContact {
     pub heat_fraction: f64,
     /// The force of the workpiece on the tool of the last evaluation [N m⁻¹].
     pub force: Vector2<f64>,
-    /// The deepest penetration of the last evaluation [m] (≥ 0).
+    /// The deepest penetration of the last evaluation \[m\] (≥ 0).
     pub max_penetration: f64,
     /// Particles in contact at the last evaluation.
     pub in_contact: usize,
 }
 
 impl ToolContact {
-    /// The tool's displacement at time `t` [m].
+    /// The tool's displacement at time `t` \[m\].
     pub fn displacement(&self, t: f64) -> Vector2<f64> {
         self.velocity * t
     }

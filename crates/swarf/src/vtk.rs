@@ -158,7 +158,7 @@ impl VtuSeries {
         Self { dir: dir.to_path_buf(), stem: stem.to_string(), frames }
     }
 
-    /// The frames written so far: (time [s], file name).
+    /// The frames written so far: (time \[s\], file name).
     pub fn frames(&self) -> &[(f64, String)] {
         &self.frames
     }
@@ -172,7 +172,7 @@ impl VtuSeries {
         self.frames.is_empty()
     }
 
-    /// Writes one frame at time `t` [s].
+    /// Writes one frame at time `t` \[s\].
     pub fn write(&mut self, t: f64, x: &[[f64; 2]], fields: &[Field]) -> std::io::Result<PathBuf> {
         let name = format!("{}_{:06}.vtu", self.stem, self.frames.len());
         let path = self.dir.join(&name);
