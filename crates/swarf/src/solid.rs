@@ -929,6 +929,74 @@ mod tests {
         }
     }
 
+    /// The momentum pass (two pairs per lane operation) against the momentum equation of
+    /// `mechanics.md` summed one pair at a time, to the bit: a block sheared and squeezed
+    /// for a few steps, so that stresses, artificial stress and approaching and receding
+    /// pairs all occur.
+    #[test]
+    fn momentum_pass_has_the_bits_of_the_pair_by_pair_sum() {
+        let mat = swarf_material::presets::ti6al4v();
+        let dx = 7.5e-6;
+        let (nx, ny) = (15, 12);
+        let mut p = Particles::default();
+        p.add_lattice(Vector2::zeros(), [nx, ny], dx, mat.elastic.density, 300.0, |_| true);
+        for i in 0..p.len() {
+            let (sx, sy) = (p.x[i].x / (nx as f64 * dx), p.x[i].y / (ny as f64 * dx));
+            p.v[i] = Vector2::new(3.0 * sy - 1.5, 0.7 - 2.0 * sx);
+        }
+        let mut s = Solid::new(p, mat, SolidParams::standard(dx));
+        for _ in 0..30 {
+            s.step().expect("a stable step");
+        }
+        // The inputs of the last momentum pass are still in place: recompute it.
+        let (nl, vh, rhoh, kin, p, prm) = (&s.nl, &s.vh, &s.rhoh, &s.kin, &s.p, &s.params);
+        let (h, inv_wdx) = (prm.h(), 1.0 / s.w_dx);
+        let eta2h2 = prm.av_eta * prm.av_eta * h * h;
+        let x = nl.positions();
+        let (mut viscous_pairs, mut stressed_pairs) = (0, 0);
+        for i in 0..p.len() {
+            let ki = &kin[i];
+            let (xi, vi, rho_i) = (x[i], vh[i], rhoh[i]);
+            let (mut acc, mut power, mut as_power) = (Vector2::zeros(), 0.0, 0.0);
+            for pr in nl.neighbours(i) {
+                let j = pr.j();
+                let kj = &kin[j];
+                let mut t = [ki.a[0] + kj.a[0], ki.a[1] + kj.a[1], ki.a[2] + kj.a[2]];
+                let vij = vi - vh[j];
+                let rji = x[j] - xi;
+                let gw = rji * pr.f;
+                let fn_ = powi(pr.w * inv_wdx, 4);
+                let r = [fn_ * (ki.r[0] + kj.r[0]), fn_ * (ki.r[1] + kj.r[1]), fn_ * (ki.r[2] + kj.r[2])];
+                for c in 0..3 {
+                    t[c] += r[c];
+                }
+                let f = Vector2::new(r[0] * gw.x + r[2] * gw.y, r[2] * gw.x + r[1] * gw.y);
+                as_power += 0.5 * p.mass[j] * vij.dot(&f);
+                let vx = (-vij.dot(&rji)).min(0.0);
+                let mu = h * vx / (rji.norm_squared() + eta2h2);
+                let cbar = 0.5 * (ki.c + kj.c);
+                let rbar = 0.5 * (rho_i + rhoh[j]);
+                let pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
+                t[0] -= pi;
+                t[1] -= pi;
+                let mj = p.mass[j];
+                acc += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
+                power += 0.5 * mj * pi * vij.dot(&gw);
+                viscous_pairs += usize::from(pi != 0.0);
+                stressed_pairs += usize::from(r.iter().any(|&c| c != 0.0));
+            }
+            let dv = acc + p.f_ext[i] / p.mass[i];
+            let m = &s.mom[i];
+            assert_eq!([m.dv.x, m.dv.y].map(f64::to_bits), [dv.x, dv.y].map(f64::to_bits), "dv of particle {i}");
+            assert_eq!(m.av_power.to_bits(), (power * p.mass[i]).to_bits(), "viscous power of particle {i}");
+            assert_eq!(m.as_power.to_bits(), (as_power * p.mass[i]).to_bits(), "stress power of particle {i}");
+        }
+        assert_eq!(prm.artificial_stress_exponent, 4, "the reference above uses n = 4");
+        let pairs = nl.num_pairs();
+        assert!(viscous_pairs > pairs / 10 && viscous_pairs < pairs, "{viscous_pairs} of {pairs} pairs approach");
+        assert!(stressed_pairs > pairs / 10, "{stressed_pairs} of {pairs} pairs carry artificial stress");
+    }
+
     #[test]
     fn artificial_stress_in_principal_axes() {
         // Uniaxial tension along x: R_xx = −k σ, nothing else.
