@@ -140,26 +140,67 @@ pub fn radial_return(
     g: f64,
     jc: &JohnsonCook,
 ) -> Result<ReturnMapping, ReturnError> {
-    radial_return_cached(s, eps_p, t, dt, g, jc, &mut HardeningCache::default())
+    let norm = validated_norm(&s, eps_p, t, dt)?;
+    exact_return(norm, eps_p, t, dt, g, jc, jc.hardening_factor(eps_p))
 }
 
-/// The hardening factor A + B ε_p^n at the last ε_p a particle returned from: while a
-/// particle stays elastic its ε_p does not change, and its trial test needs no power.
+/// What a particle's last returns leave for its next trial test: the hardening factor
+/// A + B ε_p^n at the last ε_p it was evaluated at, and the thermal factor 1 − θ^m at a
+/// temperature a little above the particle's, a floor for the factor while the particle
+/// stays below it.
+///
+/// Both factors are monotone (ε_p never falls, 1 − θ^m falls with T), so together they
+/// bound σ_y(ε_p, 0, T) from below; a trial deviator under that bound is elastic without a
+/// power. Only a trial near the yield surface, or a plastic step, needs the exact factors.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HardeningCache {
     eps_p: f64,
     value: f64,
+    /// The temperature up to which `floor` holds \[K\].
+    t_cap: f64,
+    /// 1 − θ^m at `t_cap`, less [`FLOOR_SLACK`].
+    floor: f64,
 }
 
 impl Default for HardeningCache {
-    /// An empty cache (it matches no ε_p).
+    /// An empty cache (it matches no ε_p and no temperature).
     fn default() -> Self {
-        Self { eps_p: f64::NAN, value: f64::NAN }
+        Self { eps_p: f64::NAN, value: f64::NAN, t_cap: f64::NAN, floor: f64::NAN }
     }
 }
 
-/// As [`radial_return`], with the particle's `cache` of its hardening factor: the same
-/// result to the bit, with one power fewer while ε_p is unchanged.
+/// How far above a particle's temperature its cached thermal floor is taken \[K\]: the floor
+/// is refreshed once per this much warming. For Ti6Al4V it lies within 0.5 % of the exact
+/// factor at T_r, where θ^m is steepest ((2 K / 1578 K)^0.8 = 0.0048), and within 0.1 %
+/// above 400 K.
+pub const FLOOR_HEADROOM_K: f64 = 2.0;
+
+/// Slack taken off both cached factors so that the rounding of the powers (under one unit in
+/// the last place, not guaranteed monotone) cannot lift the bound above the exact σ_y.
+const FLOOR_SLACK: f64 = 1e-12;
+
+impl HardeningCache {
+    /// A lower bound of σ_y(ε_p, 0, T) \[Pa\] from the cached factors, refreshing the
+    /// thermal floor (one power) when T has risen above it; `None` before the first exact
+    /// evaluation or if ε_p fell below the cached strain.
+    #[inline]
+    fn yield_floor(&mut self, eps_p: f64, t: f64, jc: &JohnsonCook) -> Option<f64> {
+        // Empty (NaN) or ahead of ε_p: no bound.
+        if self.eps_p.is_nan() || self.eps_p > eps_p {
+            return None;
+        }
+        if self.t_cap.is_nan() || t > self.t_cap {
+            self.t_cap = t + FLOOR_HEADROOM_K;
+            self.floor = jc.thermal_factor(self.t_cap) - FLOOR_SLACK;
+        }
+        Some(self.value * (1.0 - FLOOR_SLACK) * self.floor)
+    }
+}
+
+/// As [`radial_return`], with the particle's `cache`: the same decision and, for a plastic
+/// step, the same result to the bit. An elastic step found under the cached floor is
+/// reported with that floor as its `flow_stress` (a lower bound, within 0.5 % of the exact
+/// one of [`radial_return`] for Ti6Al4V), and costs no power.
 pub fn radial_return_cached(
     s: Deviator,
     eps_p: f64,
@@ -169,6 +210,23 @@ pub fn radial_return_cached(
     jc: &JohnsonCook,
     cache: &mut HardeningCache,
 ) -> Result<ReturnMapping, ReturnError> {
+    let norm = validated_norm(&s, eps_p, t, dt)?;
+    // floor ≤ σ_y(ε_p, 0, T) in floating point (both factors and their product round
+    // monotonically), so this test never passes where the exact one below fails.
+    if let Some(floor) = cache.yield_floor(eps_p, t, jc)
+        && norm <= SQRT_2_3 * floor
+    {
+        return Ok(ReturnMapping { scale: 1.0, d_eps_p: 0.0, eps_dot: 0.0, flow_stress: floor, iterations: 0 });
+    }
+    if cache.eps_p.to_bits() != eps_p.to_bits() {
+        cache.eps_p = eps_p;
+        cache.value = jc.hardening_factor(eps_p);
+    }
+    exact_return(norm, eps_p, t, dt, g, jc, cache.value)
+}
+
+/// ‖S*‖, after checking that the inputs are finite and Δt positive.
+fn validated_norm(s: &Deviator, eps_p: f64, t: f64, dt: f64) -> Result<f64, ReturnError> {
     let norm = s.norm();
     for (what, value) in [("‖S*‖", norm), ("ε_p", eps_p), ("T", t)] {
         if !value.is_finite() {
@@ -178,13 +236,24 @@ pub fn radial_return_cached(
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(ReturnError::InvalidInput { what: "Δt", value: dt });
     }
+    Ok(norm)
+}
+
+/// The trial test and the bracketed Newton iteration, with the hardening factor
+/// `hardening` = A + B ε_p^n at the old strain given.
+fn exact_return(
+    norm: f64,
+    eps_p: f64,
+    t: f64,
+    dt: f64,
+    g: f64,
+    jc: &JohnsonCook,
+    hardening: f64,
+) -> Result<ReturnMapping, ReturnError> {
     // T is fixed during the return: its factor is formed once.
     let th = jc.thermal_factor(t);
-    if cache.eps_p.to_bits() != eps_p.to_bits() {
-        *cache = HardeningCache { eps_p, value: jc.hardening_factor(eps_p) };
-    }
     // σ_y(ε_p, 0, T): the rate factor is 1 at ε̇ = 0.
-    let sigma0 = cache.value * 1.0 * th;
+    let sigma0 = hardening * 1.0 * th;
     if norm <= SQRT_2_3 * sigma0 {
         return Ok(ReturnMapping { scale: 1.0, d_eps_p: 0.0, eps_dot: 0.0, flow_stress: sigma0, iterations: 0 });
     }
@@ -255,24 +324,101 @@ mod tests {
         }
     }
 
+    /// The parts of a return the cache must leave untouched: the decision, the returned
+    /// deviator's scale, Δε_p, ε̇_p and the iterations, and the flow stress of a plastic step.
+    fn same_bits(plain: &ReturnMapping, cached: &ReturnMapping) -> bool {
+        plain.scale.to_bits() == cached.scale.to_bits()
+            && plain.d_eps_p.to_bits() == cached.d_eps_p.to_bits()
+            && plain.eps_dot.to_bits() == cached.eps_dot.to_bits()
+            && plain.iterations == cached.iterations
+            && (!plain.is_plastic() || plain.flow_stress.to_bits() == cached.flow_stress.to_bits())
+    }
+
     #[test]
-    fn a_cached_hardening_changes_no_bit() {
-        // One particle loaded in steps: elastic, plastic, elastic again at a new ε_p, hot.
+    fn a_cached_particle_returns_the_same_bits() {
+        // One particle loaded in steps: elastic, plastic, elastic again at a new ε_p, hot,
+        // warming by less and by more than the floor's headroom.
         let mat = presets::ti6al4v();
         let (jc, g) = (mat.johnson_cook, mat.elastic.shear_modulus());
         let mut cache = HardeningCache::default();
         let mut eps = 0.0;
-        for (k, (amp, t)) in
-            [(1e8, 300.0), (1e8, 310.0), (2e9, 320.0), (1e8, 700.0), (3e9, 900.0), (2e8, 900.0)].into_iter().enumerate()
+        let (mut floored, mut cached_eps) = (0, 0.0);
+        for (k, (amp, t)) in [
+            (1e8, 300.0),
+            (1e8, 310.0),
+            (2e9, 320.0),
+            (1e8, 700.0),
+            (1e8, 701.0),
+            (3e9, 900.0),
+            (2e8, 900.0),
+            (2e8, 903.0),
+            (2e8, 950.0),
+        ]
+        .into_iter()
+        .enumerate()
         {
             let s = Deviator { xx: amp, yy: -0.5 * amp, zz: -0.5 * amp, xy: 0.3 * amp };
             let plain = radial_return(s, eps, t, 1e-9, g, &jc).unwrap();
             let cached = radial_return_cached(s, eps, t, 1e-9, g, &jc, &mut cache).unwrap();
-            assert_eq!(format!("{plain:?}"), format!("{cached:?}"), "step {k}");
-            assert_eq!(plain.flow_stress.to_bits(), cached.flow_stress.to_bits());
+            assert!(same_bits(&plain, &cached), "step {k}: {plain:?} {cached:?}");
+            if !plain.is_plastic() && cached.flow_stress != plain.flow_stress {
+                floored += 1;
+                // The floor: below σ_y, by at most the headroom's worth of softening of σ_y
+                // at the strain the cache last saw.
+                assert!(cached.flow_stress < plain.flow_stress, "step {k}");
+                let seen = jc.sigma(cached_eps, 0.0, t);
+                assert!(cached.flow_stress > 0.995 * seen, "step {k}: {cached:?}, σ_y {seen:e}");
+            } else {
+                cached_eps = eps;
+            }
             eps += plain.d_eps_p;
         }
         assert!(eps > 0.0, "the sequence must include plastic steps");
+        assert!(floored >= 4, "the floor must decide some elastic steps, it decided {floored}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        /// Trials within a few parts in 10¹² of the yield surface, after a cache filled at a
+        /// lower strain and temperature: the cached test decides as the exact one.
+        #[test]
+        fn the_floor_never_passes_a_plastic_trial(
+            eps in 0.0f64..4.0, d_eps in prop_oneof![Just(0.0), 0.0f64..1e-3], t in 250.0f64..1900.0,
+            warm in prop_oneof![Just(FLOOR_HEADROOM_K), 0.0f64..6.0], rel in -5e-12f64..5e-12,
+            mix in -1.0f64..1.0,
+        ) {
+            prop_assert!(same_decision(eps, d_eps, t, warm, rel, mix).0);
+        }
+    }
+
+    /// Fills a cache at (ε_p, T − warm), then tests a trial on the yield surface of
+    /// (ε_p + dε, T) scaled by 1 + rel, with the cache and without: (the same bits, the
+    /// cached floor decided).
+    fn same_decision(eps: f64, d_eps: f64, t: f64, warm: f64, rel: f64, mix: f64) -> (bool, bool) {
+        let mat = presets::ti6al4v();
+        let (jc, g) = (mat.johnson_cook, mat.elastic.shear_modulus());
+        let mut cache = HardeningCache::default();
+        // Fill the cache exactly at (ε_p, T − warm), with a trial that stays elastic.
+        let tiny = Deviator { xx: 1.0, yy: -1.0, zz: 0.0, xy: 0.0 };
+        radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, &mut cache).unwrap();
+        radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, &mut cache).unwrap();
+        // A trial on the yield surface at (ε_p + dε, T), nudged by `rel`.
+        let sy = jc.sigma(eps + d_eps, 0.0, t);
+        let dir = Deviator { xx: 1.0, yy: mix, zz: -1.0 - mix, xy: 0.5 * mix };
+        let s = dir.scaled(SQRT_2_3 * sy * (1.0 + rel) / dir.norm());
+        let plain = radial_return(s, eps + d_eps, t, 1e-9, g, &jc).unwrap();
+        let cached = radial_return_cached(s, eps + d_eps, t, 1e-9, g, &jc, &mut cache).unwrap();
+        (same_bits(&plain, &cached), cached.flow_stress != plain.flow_stress)
+    }
+
+    #[test]
+    fn the_floor_is_tight() {
+        // At the cap's temperature and the cached strain, the floor lies a few parts in 10¹²
+        // under σ_y: a trial 1e-11 under the surface is decided by it, one 1e-13 under is not.
+        for t in [300.0, 800.0, 1500.0] {
+            assert_eq!(same_decision(0.5, 0.0, t, FLOOR_HEADROOM_K, -1e-11, 0.3), (true, true), "T = {t}");
+            assert_eq!(same_decision(0.5, 0.0, t, FLOOR_HEADROOM_K, -1e-13, 0.3), (true, false), "T = {t}");
+        }
     }
 
     #[test]

@@ -300,7 +300,7 @@ pub struct Solid {
     mom: Vec<Momentum>,
     plastic_power: Vec<f64>,
     failed: Vec<bool>,
-    /// Each particle's hardening factor at its ε_p (a cache: it changes no result).
+    /// Each particle's hardening factor and thermal floor (a cache: it changes no result).
     hardening: Vec<HardeningCache>,
     w_dx: f64,
 }
