@@ -46,9 +46,11 @@ impl JohnsonCook {
     #[inline]
     fn hardening(&self, eps: f64) -> (f64, f64) {
         let eps = eps.max(0.0);
-        let value = self.a + self.b * eps.powf(self.n);
+        let power = eps.powf(self.n);
+        let value = self.a + self.b * power;
+        // ε^(n−1) as ε^n / ε: one power for both.
         let slope = if eps > 0.0 {
-            self.b * self.n * eps.powf(self.n - 1.0)
+            self.b * self.n * (power / eps)
         } else if self.n < 1.0 {
             f64::INFINITY
         } else if self.n == 1.0 {

@@ -27,4 +27,6 @@ mod radial_return;
 pub use elastic::Elastic;
 pub use friction::{FrictionState, coulomb_friction};
 pub use johnson_cook::{FlowStress, JohnsonCook};
-pub use radial_return::{Deviator, HardeningCache, ReturnError, ReturnMapping, radial_return, radial_return_cached};
+pub use radial_return::{
+    Deviator, HardeningCache, ReturnError, ReturnMapping, radial_return, radial_return_cached, radial_return_from,
+};

@@ -140,8 +140,26 @@ pub fn radial_return(
     g: f64,
     jc: &JohnsonCook,
 ) -> Result<ReturnMapping, ReturnError> {
+    radial_return_from(s, eps_p, t, dt, g, jc, 0.0)
+}
+
+/// As [`radial_return`], with the Newton iteration started from the plastic strain rate
+/// `eps_dot_start` \[s⁻¹\], a particle's rate of its last step: Δλ₀ = sqrt(3/2) ε̇ Δt, kept
+/// under the perfectly plastic estimate (ΔΛ at a flow stress frozen at σ_y(ε_p, 0, T), an
+/// upper bound of the root). A particle in steady flow then converges in two or three
+/// iterates instead of ten or more. 0 (or any rate outside the bracket) starts from the
+/// perfectly plastic estimate itself.
+pub fn radial_return_from(
+    s: Deviator,
+    eps_p: f64,
+    t: f64,
+    dt: f64,
+    g: f64,
+    jc: &JohnsonCook,
+    eps_dot_start: f64,
+) -> Result<ReturnMapping, ReturnError> {
     let norm = validated_norm(&s, eps_p, t, dt)?;
-    exact_return(norm, eps_p, t, dt, g, jc, jc.hardening_factor(eps_p))
+    exact_return(norm, eps_p, t, dt, g, jc, jc.hardening_factor(eps_p), eps_dot_start)
 }
 
 /// What a particle's last returns leave for its next trial test: the hardening factor
@@ -197,8 +215,8 @@ impl HardeningCache {
     }
 }
 
-/// As [`radial_return`], with the particle's `cache`: the same decision and, for a plastic
-/// step, the same result to the bit. An elastic step found under the cached floor is
+/// As [`radial_return_from`], with the particle's `cache`: the same decision and, for a
+/// plastic step, the same result to the bit. An elastic step found under the cached floor is
 /// reported with that floor as its `flow_stress` (a lower bound, within 0.5 % of the exact
 /// one of [`radial_return`] for Ti6Al4V), and costs no power.
 pub fn radial_return_cached(
@@ -208,6 +226,7 @@ pub fn radial_return_cached(
     dt: f64,
     g: f64,
     jc: &JohnsonCook,
+    eps_dot_start: f64,
     cache: &mut HardeningCache,
 ) -> Result<ReturnMapping, ReturnError> {
     let norm = validated_norm(&s, eps_p, t, dt)?;
@@ -222,7 +241,7 @@ pub fn radial_return_cached(
         cache.eps_p = eps_p;
         cache.value = jc.hardening_factor(eps_p);
     }
-    exact_return(norm, eps_p, t, dt, g, jc, cache.value)
+    exact_return(norm, eps_p, t, dt, g, jc, cache.value, eps_dot_start)
 }
 
 /// ‖S*‖, after checking that the inputs are finite and Δt positive.
@@ -240,7 +259,8 @@ fn validated_norm(s: &Deviator, eps_p: f64, t: f64, dt: f64) -> Result<f64, Retu
 }
 
 /// The trial test and the bracketed Newton iteration, with the hardening factor
-/// `hardening` = A + B ε_p^n at the old strain given.
+/// `hardening` = A + B ε_p^n at the old strain given, started from `eps_dot_start`.
+#[allow(clippy::too_many_arguments)]
 fn exact_return(
     norm: f64,
     eps_p: f64,
@@ -249,6 +269,7 @@ fn exact_return(
     g: f64,
     jc: &JohnsonCook,
     hardening: f64,
+    eps_dot_start: f64,
 ) -> Result<ReturnMapping, ReturnError> {
     // T is fixed during the return: its factor is formed once.
     let th = jc.thermal_factor(t);
@@ -265,8 +286,11 @@ fn exact_return(
         (value, slope, f.sigma)
     };
     let (mut lo, mut hi) = (0.0, norm / (2.0 * g));
-    // Start from the perfectly plastic estimate.
-    let mut x = (norm - SQRT_2_3 * sigma0) / (2.0 * g);
+    // The perfectly plastic estimate bounds the root from above (σ_y only grows with Δλ);
+    // the last step's rate, where it lies below, is the closer start.
+    let frozen = (norm - SQRT_2_3 * sigma0) / (2.0 * g);
+    let warm = eps_dot_start * dt / SQRT_2_3;
+    let mut x = if warm > 0.0 && warm < frozen { warm } else { frozen };
     let tol = 1e-14 * norm;
     let mut last = f64::INFINITY;
     for it in 1..=MAX_ITERATIONS {
@@ -342,7 +366,7 @@ mod tests {
         let (jc, g) = (mat.johnson_cook, mat.elastic.shear_modulus());
         let mut cache = HardeningCache::default();
         let mut eps = 0.0;
-        let (mut floored, mut cached_eps) = (0, 0.0);
+        let (mut floored, mut cached_eps, mut rate) = (0, 0.0, 0.0);
         for (k, (amp, t)) in [
             (1e8, 300.0),
             (1e8, 310.0),
@@ -358,8 +382,8 @@ mod tests {
         .enumerate()
         {
             let s = Deviator { xx: amp, yy: -0.5 * amp, zz: -0.5 * amp, xy: 0.3 * amp };
-            let plain = radial_return(s, eps, t, 1e-9, g, &jc).unwrap();
-            let cached = radial_return_cached(s, eps, t, 1e-9, g, &jc, &mut cache).unwrap();
+            let plain = radial_return_from(s, eps, t, 1e-9, g, &jc, rate).unwrap();
+            let cached = radial_return_cached(s, eps, t, 1e-9, g, &jc, rate, &mut cache).unwrap();
             assert!(same_bits(&plain, &cached), "step {k}: {plain:?} {cached:?}");
             if !plain.is_plastic() && cached.flow_stress != plain.flow_stress {
                 floored += 1;
@@ -372,6 +396,7 @@ mod tests {
                 cached_eps = eps;
             }
             eps += plain.d_eps_p;
+            rate = plain.eps_dot;
         }
         assert!(eps > 0.0, "the sequence must include plastic steps");
         assert!(floored >= 4, "the floor must decide some elastic steps, it decided {floored}");
@@ -400,14 +425,14 @@ mod tests {
         let mut cache = HardeningCache::default();
         // Fill the cache exactly at (ε_p, T − warm), with a trial that stays elastic.
         let tiny = Deviator { xx: 1.0, yy: -1.0, zz: 0.0, xy: 0.0 };
-        radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, &mut cache).unwrap();
-        radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, &mut cache).unwrap();
+        radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, 0.0, &mut cache).unwrap();
+        radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, 0.0, &mut cache).unwrap();
         // A trial on the yield surface at (ε_p + dε, T), nudged by `rel`.
         let sy = jc.sigma(eps + d_eps, 0.0, t);
         let dir = Deviator { xx: 1.0, yy: mix, zz: -1.0 - mix, xy: 0.5 * mix };
         let s = dir.scaled(SQRT_2_3 * sy * (1.0 + rel) / dir.norm());
         let plain = radial_return(s, eps + d_eps, t, 1e-9, g, &jc).unwrap();
-        let cached = radial_return_cached(s, eps + d_eps, t, 1e-9, g, &jc, &mut cache).unwrap();
+        let cached = radial_return_cached(s, eps + d_eps, t, 1e-9, g, &jc, 0.0, &mut cache).unwrap();
         (same_bits(&plain, &cached), cached.flow_stress != plain.flow_stress)
     }
 
@@ -418,6 +443,34 @@ mod tests {
         for t in [300.0, 800.0, 1500.0] {
             assert_eq!(same_decision(0.5, 0.0, t, FLOOR_HEADROOM_K, -1e-11, 0.3), (true, true), "T = {t}");
             assert_eq!(same_decision(0.5, 0.0, t, FLOOR_HEADROOM_K, -1e-13, 0.3), (true, false), "T = {t}");
+        }
+    }
+
+    #[test]
+    fn a_warm_start_finds_the_same_root_in_fewer_iterates() {
+        // Trials built on the yield surface of a known rate, as a particle in steady flow
+        // sees them; started 1 % off that rate, and cold.
+        let mat = presets::ti6al4v();
+        let (jc, g) = (mat.johnson_cook, mat.elastic.shear_modulus());
+        let (eps, dt) = (1.0, 5e-10);
+        for rate in [1e3, 1e5, 1e7] {
+            for t in [400.0, 900.0, 1300.0] {
+                let de = rate * dt;
+                let norm = SQRT_2_3 * jc.sigma(eps + de, rate, t) + 2.0 * g * de / SQRT_2_3;
+                let dir = Deviator { xx: 1.0, yy: -0.4, zz: -0.6, xy: 0.2 };
+                let s = dir.scaled(norm / dir.norm());
+                let cold = radial_return(s, eps, t, dt, g, &jc).unwrap();
+                for start in [0.99 * rate, 1.01 * rate] {
+                    let warm = radial_return_from(s, eps, t, dt, g, &jc, start).unwrap();
+                    assert!(warm.iterations <= 4, "ε̇ {rate:e}, T {t}: {} iterates", warm.iterations);
+                    assert!(warm.iterations <= cold.iterations);
+                    assert!((warm.eps_dot - rate).abs() <= 1e-12 * rate, "{warm:?}");
+                    assert!((warm.eps_dot - cold.eps_dot).abs() <= 1e-12 * rate);
+                }
+                // A start above the perfectly plastic estimate falls back to it.
+                let high = radial_return_from(s, eps, t, dt, g, &jc, 1e6 * rate).unwrap();
+                assert_eq!(high, cold);
+            }
         }
     }
 

@@ -17,7 +17,7 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cell_sort_permutation, fixed_sum};
 use swarf_material::presets::Material;
-use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return, radial_return_cached};
+use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return_cached, radial_return_from};
 use swarf_ops::{DEFAULT_MIN_RCOND, rl_matrix};
 use wide::f64x2;
 
@@ -738,7 +738,7 @@ impl Solid {
                 }
                 *failed = false;
                 if plastic {
-                    match radial_return_cached(*s, *eps, *temp, dt, g, &jc, cache) {
+                    match radial_return_cached(*s, *eps, *temp, dt, g, &jc, *rate, cache) {
                         Ok(r) => {
                             *s = s.scaled(r.scale);
                             *eps += r.d_eps_p;
@@ -761,7 +761,7 @@ impl Solid {
         // Report the first failing particle, whatever the thread count.
         if let Some(i) = self.failed.iter().position(|&f| f) {
             let p = &self.p;
-            let source = radial_return(p.s[i], p.eps_p[i], p.temp[i], dt, g, &jc)
+            let source = radial_return_from(p.s[i], p.eps_p[i], p.temp[i], dt, g, &jc, p.eps_dot[i])
                 .expect_err("the radial return is deterministic: it failed here a moment ago");
             return Err(StepError::RadialReturn { step: self.step, time: self.time, particle: p.id[i], source });
         }
