@@ -4,6 +4,8 @@
 //! - [`Elastic`]: E, ν → K, G, and the stiffened equation of state p = c0² (ρ − ρ0);
 //! - [`JohnsonCook`]: σ_y(ε_p, ε̇_p, T) with analytic derivatives;
 //! - [`radial_return`]: the implicit return to the yield surface (Newton on Δλ, bracketed);
+//!   [`radial_return_from`] starts it from a particle's last rate, [`radial_return_cached`]
+//!   also skips the powers of an elastic trial under the particle's cached floor of σ_y;
 //! - [`coulomb_friction`]: the elastic stick predictor and Coulomb slip;
 //! - [`presets`]: named parameter sets with units and sources.
 //!
