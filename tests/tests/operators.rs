@@ -46,15 +46,7 @@ proptest! {
         jitter in 0.0f64..0.3,
         seed in 0u64..1000,
     ) {
-        let c = cloud::<3>(n, jitter, seed);
-        let (phi, tr) = quadratic::<3>(&coef);
-        let f: Vec<f64> = c.x.iter().map(&phi).collect();
-        let lap = c.fmfs(&f, Par::Rayon);
-        prop_assert_eq!(c.fm.ill_conditioned().count(), 0);
-        let scale = 1.0 + coef.iter().map(|v| v.abs()).sum::<f64>();
-        for (i, l) in lap.iter().enumerate() {
-            prop_assert!((l - tr).abs() < 1e-11 * scale * (n * n) as f64, "particle {}: {} vs {}", i, l, tr);
-        }
+        fmfs_exact_3d(&coef, n, jitter, seed)?;
     }
 
     #[test]
@@ -216,4 +208,38 @@ fn split_lists_give_the_bits_of_the_whole_list() {
     // With an empty second list the merged form is the plain one.
     brookshaw_div_k_grad_merged(&f, &k, &c.vol, &all, &NeighbourList::empty(all.positions()), Par::Seq, &mut merged);
     assert_eq!(whole, merged);
+}
+
+/// FMFS of a quadratic on a jittered 3D cloud: exact up to round-off amplified by the
+/// G system's condition.
+fn fmfs_exact_3d(coef: &[f64], n: usize, jitter: f64, seed: u64) -> Result<(), TestCaseError> {
+    let c = cloud::<3>(n, jitter, seed);
+    let (phi, tr) = quadratic::<3>(coef);
+    let f: Vec<f64> = c.x.iter().map(&phi).collect();
+    let lap = c.fmfs(&f, Par::Rayon);
+    prop_assert_eq!(c.fm.ill_conditioned().count(), 0);
+    let scale = 1.0 + coef.iter().map(|v| v.abs()).sum::<f64>();
+    for (i, l) in lap.iter().enumerate() {
+        // Exact up to round-off amplified by the G system's condition (a jittered 3D
+        // cloud can leave it near 10⁻⁶: seed 177, n = 8, jitter 0.25 lost 5·10⁻⁸).
+        let amplification = (1e-3 / c.fm.get(i).rcond).max(1.0);
+        prop_assert!(
+            (l - tr).abs() < 1e-11 * amplification * scale * (n * n) as f64,
+            "particle {}: {} vs {} (rcond {:e})",
+            i,
+            l,
+            tr,
+            c.fm.get(i).rcond
+        );
+    }
+    Ok(())
+}
+
+#[test]
+fn fmfs_is_exact_on_a_poorly_conditioned_3d_cloud() {
+    // A case proptest found: one particle's G system has a condition near 10⁶.
+    let mut coef = [0.0; 13];
+    coef[3] = 0.8406847486930308;
+    coef[8] = -2.9997035829852257;
+    fmfs_exact_3d(&coef, 8, 0.2519387401022714, 177).unwrap();
 }

@@ -299,7 +299,8 @@ pub struct Solid {
     kin: Vec<Kinematics>,
     mom: Vec<Momentum>,
     plastic_power: Vec<f64>,
-    failed: Vec<bool>,
+    /// Per particle after the integration: 0, [`RETURN_FAILED`] or [`UNSTABLE`].
+    failed: Vec<u8>,
     /// Each particle's hardening factor and thermal floor (a cache: it changes no result).
     hardening: Vec<HardeningCache>,
     w_dx: f64,
@@ -321,7 +322,7 @@ impl Solid {
             w_dx: kernel.w(params.dx),
             kernel,
             nl: NeighbourList::new(),
-            vol: vec![0.0; n],
+            vol: p.mass.iter().zip(&p.rho).map(|(m, rho)| m / rho).collect(),
             xh: p.x.clone(),
             vh: p.v.clone(),
             rhoh: p.rho.clone(),
@@ -329,7 +330,7 @@ impl Solid {
             kin: vec![Kinematics::default(); n],
             mom: vec![Momentum::default(); n],
             plastic_power: vec![0.0; n],
-            failed: vec![false; n],
+            failed: vec![0; n],
             hardening: vec![HardeningCache::default(); n],
             p,
             params,
@@ -535,10 +536,10 @@ impl Solid {
         let p = &self.p;
         let kin = &self.kin;
         let mom = &self.mom;
-        (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.sh[..])
+        (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.sh[..], &mut self.vol[..])
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (xh, vh, rh, sh))| {
+            .for_each(|(i, (xh, vh, rh, sh, vol))| {
                 if p.flags[i] & flags::CLAMPED != 0 {
                     *xh = p.x0[i];
                     *vh = Vector2::zeros();
@@ -548,6 +549,8 @@ impl Solid {
                 }
                 *rh = p.rho[i] + kin[i].drho * half;
                 *sh = p.s[i].add_scaled(&kin[i].ds, half);
+                // The half-step volume V = m / ρ, for the pair passes and the heat.
+                *vol = p.mass[i] / *rh;
             });
     }
 
@@ -557,8 +560,6 @@ impl Solid {
         // The contact forces read no neighbours and write nothing the kinematics read.
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
         lap(clock, &mut self.times.contact);
-        let (mass, rhoh) = (&self.p.mass, &self.rhoh);
-        self.vol.par_iter_mut().enumerate().for_each(|(i, v)| *v = mass[i] / rhoh[i]);
         let rebuilt = self.kinematics_pass();
         lap(clock, &mut self.times.neighbours_kinematics);
         self.momentum_pass();
@@ -710,6 +711,7 @@ impl Solid {
         let heat_scale = if self.adiabatic { mat.taylor_quinney / mat.specific_heat } else { 0.0 };
         let chi = mat.taylor_quinney;
         let rates = self.thermal.as_ref().map(|th| th.work_rates());
+        let bounds = Bounds::of(&self.params, mat.elastic.density);
         let p = &mut self.p;
         let (x0, fl) = (&p.x0, &p.flags);
         (
@@ -736,7 +738,7 @@ impl Solid {
                 if let Some(r) = rates {
                     *temp += dt * r[i];
                 }
-                *failed = false;
+                *failed = 0;
                 if plastic {
                     match radial_return_cached(*s, *eps, *temp, dt, g, &jc, *rate, cache) {
                         Ok(r) => {
@@ -750,16 +752,20 @@ impl Solid {
                             *temp += heat_scale * r.flow_stress * r.d_eps_p / *rho;
                         }
                         // The trial state is kept, so the error can be reproduced below.
-                        Err(_) => *failed = true,
+                        Err(_) => *failed = RETURN_FAILED,
                     }
                 }
                 if fl[i] & flags::CLAMPED != 0 {
                     *x = x0[i];
                     *v = Vector2::zeros();
                 }
+                // The watchdog's test, on the state just written (read by `watchdog`).
+                if *failed == 0 && bounds.violated(*x, *v, *rho, s) {
+                    *failed = UNSTABLE;
+                }
             });
         // Report the first failing particle, whatever the thread count.
-        if let Some(i) = self.failed.iter().position(|&f| f) {
+        if let Some(i) = self.failed.iter().position(|&f| f == RETURN_FAILED) {
             let p = &self.p;
             let source = radial_return_from(p.s[i], p.eps_p[i], p.temp[i], dt, g, &jc, p.eps_dot[i])
                 .expect_err("the radial return is deterministic: it failed here a moment ago");
@@ -808,6 +814,8 @@ impl Solid {
         self.energy.elastic = elastic;
     }
 
+    /// The first particle the integration found non-finite, too dense or too light, or
+    /// outside the domain, as an error with the reason.
     fn watchdog(&self) -> Result<(), StepError> {
         let p = &self.p;
         let prm = &self.params;
@@ -826,13 +834,9 @@ impl Solid {
                 None
             }
         };
-        // The first bad particle by index, whatever the thread count.
-        let bad = |i: &usize| {
-            let (x, v, rho) = (p.x[*i], p.v[*i], p.rho[*i]);
-            let finite = x.iter().chain(v.iter()).all(|c| c.is_finite()) && rho.is_finite() && p.s[*i].is_finite();
-            !finite || rho < lo || rho > hi || (0..2).any(|c| x[c] < prm.domain_min[c] || x[c] > prm.domain_max[c])
-        };
-        match (0..p.len()).into_par_iter().with_min_len(4096).find_first(bad) {
+        // The first bad particle by index, whatever the thread count: the integration
+        // flagged every particle that fails `Bounds::violated`.
+        match self.failed.iter().position(|&f| f == UNSTABLE) {
             Some(i) => {
                 let reason = reason(i).unwrap_or_else(|| "failed the watchdog".into());
                 Err(StepError::Unstable { step: self.step, time: self.time, particle: p.id[i], reason })
@@ -874,6 +878,36 @@ impl Solid {
         // The workpiece's rows (after a thermal refresh the tool's follow them).
         let nl = &self.nl;
         (0..self.p.len()).flat_map(|i| nl.neighbours(i).iter().map(move |p| nl.r(i, p))).fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// `Solid::failed`: the radial return failed for the particle.
+const RETURN_FAILED: u8 = 1;
+/// `Solid::failed`: the particle fails the watchdog's bounds.
+const UNSTABLE: u8 = 2;
+
+/// What the watchdog accepts of a particle: a finite state, ρ within the density bounds
+/// \[kg m⁻³\], a position inside the domain \[m\].
+#[derive(Clone, Copy)]
+struct Bounds {
+    rho: (f64, f64),
+    min: Vector2<f64>,
+    max: Vector2<f64>,
+}
+
+impl Bounds {
+    fn of(prm: &SolidParams, rho0: f64) -> Self {
+        Self {
+            rho: (prm.density_bounds.0 * rho0, prm.density_bounds.1 * rho0),
+            min: prm.domain_min,
+            max: prm.domain_max,
+        }
+    }
+
+    #[inline]
+    fn violated(&self, x: Vector2<f64>, v: Vector2<f64>, rho: f64, s: &Deviator) -> bool {
+        let finite = x.iter().chain(v.iter()).all(|c| c.is_finite()) && rho.is_finite() && s.is_finite();
+        !finite || rho < self.rho.0 || rho > self.rho.1 || (0..2).any(|c| x[c] < self.min[c] || x[c] > self.max[c])
     }
 }
 
