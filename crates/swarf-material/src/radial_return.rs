@@ -146,8 +146,8 @@ pub fn radial_return(
 /// As [`radial_return`], with the Newton iteration started from the plastic strain rate
 /// `eps_dot_start` \[s⁻¹\], a particle's rate of its last step: Δλ₀ = sqrt(3/2) ε̇ Δt, kept
 /// under the perfectly plastic estimate (ΔΛ at a flow stress frozen at σ_y(ε_p, 0, T), an
-/// upper bound of the root). A particle in steady flow then converges in two or three
-/// iterates instead of ten or more. 0 (or any rate outside the bracket) starts from the
+/// upper bound of the root). A particle in steady flow then stops after four evaluations
+/// of σ_y instead of 9–16. 0 (or any rate outside the bracket) starts from the
 /// perfectly plastic estimate itself.
 pub fn radial_return_from(
     s: Deviator,
@@ -423,7 +423,8 @@ mod tests {
         let mat = presets::ti6al4v();
         let (jc, g) = (mat.johnson_cook, mat.elastic.shear_modulus());
         let mut cache = HardeningCache::default();
-        // Fill the cache exactly at (ε_p, T − warm), with a trial that stays elastic.
+        // Fill the cache exactly at (ε_p, T − warm), with a trial that stays elastic: the
+        // first call sets the hardening factor, the second the thermal floor.
         let tiny = Deviator { xx: 1.0, yy: -1.0, zz: 0.0, xy: 0.0 };
         radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, 0.0, &mut cache).unwrap();
         radial_return_cached(tiny, eps, t - warm, 1e-9, g, &jc, 0.0, &mut cache).unwrap();

@@ -818,9 +818,9 @@ impl Solid {
     /// outside the domain, as an error with the reason.
     fn watchdog(&self) -> Result<(), StepError> {
         let p = &self.p;
-        let prm = &self.params;
-        let rho0 = self.material.elastic.density;
-        let (lo, hi) = (prm.density_bounds.0 * rho0, prm.density_bounds.1 * rho0);
+        // The bounds the integration tested, for the message.
+        let b = Bounds::of(&self.params, self.material.elastic.density);
+        let (lo, hi) = b.rho;
         let reason = |i: usize| -> Option<String> {
             if !(p.x[i].iter().all(|c| c.is_finite()) && p.v[i].iter().all(|c| c.is_finite())) {
                 Some(format!("has a non-finite position {:?} or velocity {:?}", p.x[i].as_slice(), p.v[i].as_slice()))
@@ -828,7 +828,7 @@ impl Solid {
                 Some(format!("has a non-finite density {} or stress {:?}", p.rho[i], p.s[i]))
             } else if p.rho[i] < lo || p.rho[i] > hi {
                 Some(format!("has density {:.6e} kg/m³, outside [{lo:.6e}, {hi:.6e}]", p.rho[i]))
-            } else if (0..2).any(|c| p.x[i][c] < prm.domain_min[c] || p.x[i][c] > prm.domain_max[c]) {
+            } else if (0..2).any(|c| p.x[i][c] < b.min[c] || p.x[i][c] > b.max[c]) {
                 Some(format!("left the domain at {:?}", p.x[i].as_slice()))
             } else {
                 None
