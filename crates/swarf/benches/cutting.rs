@@ -36,9 +36,8 @@ fn time_steps(solid: &mut Solid, contact: &mut swarf::tool::ToolContact, steps: 
     let after = solid.phase_times();
     let diff = PhaseTimes {
         predict: after.predict - before.predict,
-        neighbours_kinematics: after.neighbours_kinematics - before.neighbours_kinematics,
+        pairs: after.pairs - before.pairs,
         contact: after.contact - before.contact,
-        momentum: after.momentum - before.momentum,
         thermal: after.thermal - before.thermal,
         integrate: after.integrate - before.integrate,
         diagnostics: after.diagnostics - before.diagnostics,

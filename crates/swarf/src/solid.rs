@@ -136,16 +136,15 @@ impl Energies {
 /// goes (`docs/performance.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
-    /// Predictor (positions, velocities, densities, stresses, temperatures at the half step).
+    /// Predictor (positions, velocities, densities, stresses, temperatures at the half step,
+    /// and the momentum equation's per-particle stress terms).
     pub predict: f64,
-    /// Neighbour search and per-pair kernel geometry, fused with the kinematics: each row
+    /// Neighbour search and per-pair kernel geometry, fused with the pair pass: each row
     /// is followed at once by the particle's velocity gradient, continuity, stress rate,
-    /// XSPH and artificial stress.
-    pub neighbours_kinematics: f64,
+    /// XSPH and momentum equation (stress divergence, artificial viscosity and stress).
+    pub pairs: f64,
     /// External forces (tool contact and friction).
     pub contact: f64,
-    /// Momentum (stress divergence, artificial viscosity and stress).
-    pub momentum: f64,
     /// Heat equation: surface detection, conduction, boundary fluxes, sources.
     pub thermal: f64,
     /// Corrector, radial return and clamps.
@@ -156,12 +155,11 @@ pub struct PhaseTimes {
 
 impl PhaseTimes {
     /// The phases as (name, seconds).
-    pub fn named(&self) -> [(&'static str, f64); 7] {
+    pub fn named(&self) -> [(&'static str, f64); 6] {
         [
             ("predict", self.predict),
-            ("neighbours_kinematics", self.neighbours_kinematics),
+            ("pairs", self.pairs),
             ("contact", self.contact),
-            ("momentum", self.momentum),
             ("thermal", self.thermal),
             ("integrate", self.integrate),
             ("diagnostics", self.diagnostics),
@@ -242,27 +240,45 @@ impl ExternalForces for NoForces {
     }
 }
 
-/// Rates of the first pass, and the per-particle terms the momentum pass needs.
+/// The rates of one particle, from the one pass over its neighbours.
 #[derive(Clone, Copy, Debug, Default)]
-struct Kinematics {
+struct Rates {
     drho: f64,
     ds: Deviator,
     dx: Vector2<f64>,
-    /// σ/ρ² as (xx, yy, xy).
-    a: [f64; 3],
-    /// Artificial stress R as (xx, yy, xy).
-    r: [f64; 3],
-    /// Sound speed sqrt(K/ρ).
-    c: f64,
-}
-
-#[derive(Clone, Copy, Debug, Default)]
-struct Momentum {
     dv: Vector2<f64>,
     /// This particle's half of the artificial-viscosity dissipation rate [W m⁻¹].
     av_power: f64,
     /// This particle's half of the power of the artificial-stress forces [W m⁻¹].
     as_power: f64,
+}
+
+/// The per-particle terms of the momentum equation at the half step, formed by the
+/// predictor so that the pair pass reads them for every neighbour.
+#[derive(Clone, Copy, Debug, Default)]
+struct StressTerms {
+    /// σ/ρ² as (xx, yy, xy) [m⁵ kg⁻¹ s⁻²].
+    a: [f64; 3],
+    /// Artificial stress R as (xx, yy, xy), also over ρ².
+    r: [f64; 3],
+    /// Sound speed sqrt(K/ρ) [m s⁻¹].
+    c: f64,
+}
+
+impl StressTerms {
+    /// The terms of a particle with density `rho` and deviatoric stress `s`; `eps_a` is the
+    /// artificial-stress coefficient ε_A.
+    #[inline]
+    fn of(el: &swarf_material::Elastic, eps_a: f64, rho: f64, s: &Deviator) -> Self {
+        let pressure = el.pressure(rho);
+        let inv_r2 = 1.0 / (rho * rho);
+        let sig = [s.xx - pressure, s.yy - pressure, s.xy];
+        Self {
+            a: [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2],
+            r: artificial_stress(sig, eps_a * inv_r2),
+            c: (el.bulk_modulus() / rho).sqrt(),
+        }
+    }
 }
 
 /// The solid solver: particles, parameters, material, and the work arrays of a step.
@@ -296,8 +312,8 @@ pub struct Solid {
     vh: Vec<Vector2<f64>>,
     rhoh: Vec<f64>,
     sh: Vec<Deviator>,
-    kin: Vec<Kinematics>,
-    mom: Vec<Momentum>,
+    rates: Vec<Rates>,
+    terms: Vec<StressTerms>,
     plastic_power: Vec<f64>,
     /// Per particle after the integration: 0, [`RETURN_FAILED`] or [`UNSTABLE`].
     failed: Vec<u8>,
@@ -327,8 +343,8 @@ impl Solid {
             vh: p.v.clone(),
             rhoh: p.rho.clone(),
             sh: p.s.clone(),
-            kin: vec![Kinematics::default(); n],
-            mom: vec![Momentum::default(); n],
+            rates: vec![Rates::default(); n],
+            terms: vec![StressTerms::default(); n],
             plastic_power: vec![0.0; n],
             failed: vec![0; n],
             hardening: vec![HardeningCache::default(); n],
@@ -345,6 +361,8 @@ impl Solid {
             conduction_every: 1,
             times: PhaseTimes::default(),
         };
+        let (el, eps_a) = (&s.material.elastic, s.params.artificial_stress);
+        s.terms = s.rhoh.iter().zip(&s.sh).map(|(rho, sh)| StressTerms::of(el, eps_a, *rho, sh)).collect();
         s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now());
         s.measure_energies();
         s.energy.initial_total = s.energy.total();
@@ -403,10 +421,10 @@ impl Solid {
         w.f64(self.thermal_flows.0);
         w.f64(self.thermal_flows.1);
         w.u64(self.conduction_every);
-        w.slice(&self.kin.iter().map(|k| k.drho).collect::<Vec<_>>());
-        w.slice(&self.kin.iter().map(|k| k.ds).collect::<Vec<_>>());
-        w.slice(&self.kin.iter().map(|k| k.dx).collect::<Vec<_>>());
-        w.slice(&self.mom.iter().map(|m| m.dv).collect::<Vec<_>>());
+        w.slice(&self.rates.iter().map(|k| k.drho).collect::<Vec<_>>());
+        w.slice(&self.rates.iter().map(|k| k.ds).collect::<Vec<_>>());
+        w.slice(&self.rates.iter().map(|k| k.dx).collect::<Vec<_>>());
+        w.slice(&self.rates.iter().map(|m| m.dv).collect::<Vec<_>>());
         if let Some(th) = &self.thermal {
             th.save_state(w);
         }
@@ -449,10 +467,8 @@ impl Solid {
         r.slice_into(&mut dx, "dx")?;
         r.slice_into(&mut dv, "dv")?;
         for i in 0..n {
-            self.kin[i].drho = drho[i];
-            self.kin[i].ds = ds[i];
-            self.kin[i].dx = dx[i];
-            self.mom[i].dv = dv[i];
+            let r = &mut self.rates[i];
+            (r.drho, r.ds, r.dx, r.dv) = (drho[i], ds[i], dx[i], dv[i]);
         }
         if let Some(th) = self.thermal.as_mut() {
             th.restore_state(r)?;
@@ -490,8 +506,8 @@ impl Solid {
             + n * (size_of::<f64>() * 3
                 + 2 * size_of::<Vector2<f64>>()
                 + size_of::<Deviator>()
-                + size_of::<Kinematics>()
-                + size_of::<Momentum>()
+                + size_of::<Rates>()
+                + size_of::<StressTerms>()
                 + size_of::<HardeningCache>())
     }
 
@@ -534,36 +550,45 @@ impl Solid {
             th.predict(&self.p, half);
         }
         let p = &self.p;
-        let kin = &self.kin;
-        let mom = &self.mom;
-        (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.sh[..], &mut self.vol[..])
+        let rates = &self.rates;
+        let (el, eps_a) = (&self.material.elastic, self.params.artificial_stress);
+        (
+            &mut self.xh[..],
+            &mut self.vh[..],
+            &mut self.rhoh[..],
+            &mut self.sh[..],
+            &mut self.vol[..],
+            &mut self.terms[..],
+        )
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (xh, vh, rh, sh, vol))| {
+            .for_each(|(i, (xh, vh, rh, sh, vol, terms))| {
+                let r = &rates[i];
                 if p.flags[i] & flags::CLAMPED != 0 {
                     *xh = p.x0[i];
                     *vh = Vector2::zeros();
                 } else {
-                    *xh = p.x[i] + kin[i].dx * half;
-                    *vh = p.v[i] + mom[i].dv * half;
+                    *xh = p.x[i] + r.dx * half;
+                    *vh = p.v[i] + r.dv * half;
                 }
-                *rh = p.rho[i] + kin[i].drho * half;
-                *sh = p.s[i].add_scaled(&kin[i].ds, half);
+                *rh = p.rho[i] + r.drho * half;
+                *sh = p.s[i].add_scaled(&r.ds, half);
                 // The half-step volume V = m / ρ, for the pair passes and the heat.
                 *vol = p.mass[i] / *rh;
+                *terms = StressTerms::of(el, eps_a, *rh, sh);
             });
     }
 
-    /// Contact, then neighbours at the half-step positions fused with the kinematics pass,
-    /// then the momentum pass. Returns whether the neighbour candidates were rebuilt.
+    /// Contact, then the neighbours at the half-step positions fused with the pair pass
+    /// (kinematics and momentum), then the heat. Returns whether the neighbour candidates
+    /// were rebuilt.
     fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64, clock: &mut std::time::Instant) -> bool {
-        // The contact forces read no neighbours and write nothing the kinematics read.
+        // The contact forces read no neighbours and write nothing the pair pass reads
+        // except the external force, which it adds to the acceleration.
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
         lap(clock, &mut self.times.contact);
-        let rebuilt = self.kinematics_pass();
-        lap(clock, &mut self.times.neighbours_kinematics);
-        self.momentum_pass();
-        lap(clock, &mut self.times.momentum);
+        let rebuilt = self.pair_pass();
+        lap(clock, &mut self.times.pairs);
         if let Some(th) = self.thermal.as_mut() {
             let refresh = self.step % self.conduction_every == 0;
             self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &mut self.nl, t, refresh);
@@ -572,18 +597,32 @@ impl Solid {
         rebuilt
     }
 
-    /// The neighbour search, each row followed at once (while it is in cache) by the
-    /// particle's Randles–Libersky matrix and its kinematics: velocity gradient, continuity,
-    /// Jaumann rate, XSPH, and the per-particle factors of the momentum pass. Returns
-    /// whether the candidates were rebuilt.
-    fn kinematics_pass(&mut self) -> bool {
-        let (vol, vh, rhoh, sh, p) = (&self.vol, &self.vh, &self.rhoh, &self.sh, &self.p);
-        let el = self.material.elastic;
-        let (g, k) = (el.shear_modulus(), el.bulk_modulus());
+    fn pair_pass(&mut self) -> bool {
+        let n = self.params.artificial_stress_exponent;
+        // The usual exponent as a constant, so that its powers unroll (the same products).
+        match n {
+            4 => self.pair_pass_with(|w| powi(w, 4)),
+            _ if n < 0 => self.pair_pass_with(|w| 1.0 / powi(w, n.unsigned_abs())),
+            _ => self.pair_pass_with(|w| powi(w, n.unsigned_abs())),
+        }
+    }
+
+    /// The neighbour search, each row followed at once (while it and the neighbours' data
+    /// are in cache) by the particle's rates: velocity gradient (with its Randles–Libersky
+    /// matrix if corrected), continuity, Jaumann rate, XSPH, then the momentum equation.
+    /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx). Returns whether the
+    /// candidates were rebuilt.
+    fn pair_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync) -> bool {
+        let (vol, vh, rhoh, sh, p, terms) = (&self.vol, &self.vh, &self.rhoh, &self.sh, &self.p, &self.terms);
+        let g = self.material.elastic.shear_modulus();
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
+        let h = prm.h();
+        let eta2h2 = prm.av_eta * prm.av_eta * h * h;
+        let inv_wdx = 1.0 / self.w_dx;
+        let use_as = prm.artificial_stress > 0.0;
         let xh = &self.xh;
-        let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Kinematics| {
+        let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Rates| {
             let (xi, vi, rho_i) = (xh[i], vh[i], rhoh[i]);
             // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, written out by entry (the products of
             // the outer product, each added to its own sum).
@@ -605,61 +644,30 @@ impl Solid {
                 l *= rl_matrix(xh, vol, i, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
             }
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
-            let s = sh[i];
-            let pressure = el.pressure(rho_i);
-            let inv_r2 = 1.0 / (rho_i * rho_i);
-            let sig = [s.xx - pressure, s.yy - pressure, s.xy];
             out.drho = -rho_i * (la[0][0] + la[1][1]);
-            out.ds = s.jaumann_rate(la, g);
+            out.ds = sh[i].jaumann_rate(la, g);
             out.dx = if p.flags[i] & flags::CLAMPED != 0 { Vector2::zeros() } else { vi + xsph * prm.xsph };
-            out.a = [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2];
-            out.r = artificial_stress(sig, prm.artificial_stress * inv_r2);
-            out.c = (k / rho_i).sqrt();
-        };
-        self.search.update_with(xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.kin, &row_pass)
-    }
 
-    fn momentum_pass(&mut self) {
-        let n = self.params.artificial_stress_exponent;
-        // The usual exponent as a constant, so that its powers unroll (the same products).
-        match n {
-            4 => self.momentum_pass_with(|w| powi(w, 4)),
-            _ if n < 0 => self.momentum_pass_with(|w| 1.0 / powi(w, n.unsigned_abs())),
-            _ => self.momentum_pass_with(|w| powi(w, n.unsigned_abs())),
-        }
-    }
-
-    /// The momentum pass with `f_n(w) = (W/W(Δx))^n` given as a function of W/W(Δx).
-    fn momentum_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync) {
-        let (nl, vh, rhoh, kin, p) = (&self.nl, &self.vh, &self.rhoh, &self.kin, &self.p);
-        let prm = &self.params;
-        let h = prm.h();
-        let eta2h2 = prm.av_eta * prm.av_eta * h * h;
-        let inv_wdx = 1.0 / self.w_dx;
-        let use_as = prm.artificial_stress > 0.0;
-        let x = nl.positions();
-        self.mom.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
-            let ki = &kin[i];
-            let (xi, vi, rho_i) = (x[i], vh[i], rhoh[i]);
+            // The momentum equation. Two pairs at a time in the lanes of an f64x2: each
+            // lane computes exactly the scalar pair term, and the sums then take the lanes
+            // in neighbour order, so the bits are those of one pair at a time. An odd last
+            // pair fills both lanes.
+            let ti = &terms[i];
             let mut acc = Vector2::zeros();
             let mut power = 0.0;
             let mut as_power = 0.0;
-            // Two pairs at a time in the lanes of an f64x2: each lane computes exactly the
-            // scalar pair term, and the sums then take the lanes in neighbour order, so the
-            // bits are those of one pair at a time. An odd last pair fills both lanes.
-            let row = nl.neighbours(i);
             let splat = f64x2::splat;
-            let (ai, ri) = (ki.a.map(splat), ki.r.map(splat));
+            let (ai, ri) = (ti.a.map(splat), ti.r.map(splat));
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
-            let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ki.c), splat(h), splat(eta2h2), splat(0.5));
+            let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c), splat(h), splat(eta2h2), splat(0.5));
             let (alpha, beta, zero) = (splat(-prm.av_alpha), splat(prm.av_beta), splat(0.0));
             for two in row.chunks(2) {
                 let (p0, p1) = (&two[0], two.last().expect("chunks are not empty"));
                 let (j0, j1) = (p0.j(), p1.j());
-                let (k0, k1) = (&kin[j0], &kin[j1]);
+                let (k0, k1) = (&terms[j0], &terms[j1]);
                 let lane = |a: f64, b: f64| f64x2::new([a, b]);
                 let mut t = [0, 1, 2].map(|c| ai[c] + lane(k0.a[c], k1.a[c]));
-                let (v0, v1, x0, x1) = (vh[j0], vh[j1], x[j0], x[j1]);
+                let (v0, v1, x0, x1) = (vh[j0], vh[j1], xh[j0], xh[j1]);
                 let (vx_, vy_) = (vix - lane(v0.x, v1.x), viy - lane(v0.y, v1.y));
                 let (rx, ry) = (lane(x0.x, x1.x) - xix, lane(x0.y, x1.y) - xiy);
                 let f = lane(p0.f, p1.f);
@@ -697,13 +705,14 @@ impl Solid {
             out.dv = acc + p.f_ext[i] / p.mass[i];
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
-        });
+        };
+        self.search.update_with(xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.rates, &row_pass)
     }
 
     /// The corrector, the workpiece's temperatures, the return to the yield surface and the
     /// clamps, in one pass over the particles (each particle's own state only).
     fn integrate(&mut self, dt: f64) -> Result<(), StepError> {
-        let (kin, mom) = (&self.kin, &self.mom);
+        let rates_of = &self.rates;
         let mat = &self.material;
         let g = mat.elastic.shear_modulus();
         let jc = mat.johnson_cook;
@@ -731,10 +740,11 @@ impl Solid {
             .enumerate()
             .with_min_len(256)
             .for_each(|(i, (x, v, rho, s, eps, rate, temp, q, power, failed, cache))| {
-                *x += kin[i].dx * dt;
-                *v += mom[i].dv * dt;
-                *rho += kin[i].drho * dt;
-                *s = s.add_scaled(&kin[i].ds, dt);
+                let d = &rates_of[i];
+                *x += d.dx * dt;
+                *v += d.dv * dt;
+                *rho += d.drho * dt;
+                *s = s.add_scaled(&d.ds, dt);
                 if let Some(r) = rates {
                     *temp += dt * r[i];
                 }
@@ -792,16 +802,16 @@ impl Solid {
     fn accumulate_energies(&mut self, dt: f64) {
         let el = self.material.elastic;
         let (g, k) = (el.shear_modulus(), el.bulk_modulus());
-        let (p, mom, pp, vh) = (&self.p, &self.mom, &self.plastic_power, &self.vh);
+        let (p, rates, pp, vh) = (&self.p, &self.rates, &self.plastic_power, &self.vh);
         // One pass, summed over a tree fixed by the particle count (the same bits on any
         // number of threads).
         let [viscous, plastic, external, art, kinetic, elastic] = fixed_sum(p.len(), Par::Rayon, |i| {
             let pr = el.pressure(p.rho[i]);
             [
-                mom[i].av_power,
+                rates[i].av_power,
                 pp[i] * p.mass[i],
                 p.f_ext[i].dot(&vh[i]),
-                mom[i].as_power,
+                rates[i].as_power,
                 0.5 * p.mass[i] * p.v[i].norm_squared(),
                 p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k)),
             ]
@@ -983,7 +993,7 @@ mod tests {
             s.step().expect("a stable step");
         }
         // The inputs of the last momentum pass are still in place: recompute it.
-        let (nl, vh, rhoh, kin, p, prm) = (&s.nl, &s.vh, &s.rhoh, &s.kin, &s.p, &s.params);
+        let (nl, vh, rhoh, kin, p, prm) = (&s.nl, &s.vh, &s.rhoh, &s.terms, &s.p, &s.params);
         let (h, inv_wdx) = (prm.h(), 1.0 / s.w_dx);
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let x = nl.positions();
@@ -1020,7 +1030,7 @@ mod tests {
                 stressed_pairs += usize::from(r.iter().any(|&c| c != 0.0));
             }
             let dv = acc + p.f_ext[i] / p.mass[i];
-            let m = &s.mom[i];
+            let m = &s.rates[i];
             assert_eq!([m.dv.x, m.dv.y].map(f64::to_bits), [dv.x, dv.y].map(f64::to_bits), "dv of particle {i}");
             assert_eq!(m.av_power.to_bits(), (power * p.mass[i]).to_bits(), "viscous power of particle {i}");
             assert_eq!(m.as_power.to_bits(), (as_power * p.mass[i]).to_bits(), "stress power of particle {i}");
