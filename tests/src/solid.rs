@@ -261,7 +261,7 @@ fn plate_run(periods: f64, artificial_stress: bool, frames: Option<&std::path::P
     }
     let period =
         if cross.len() >= 2 { 2.0 * (cross[cross.len() - 1] - cross[0]) / (cross.len() - 1) as f64 } else { f64::NAN };
-    let e = solid.energy;
+    let e = solid.energies();
     PlateRun {
         t,
         tip: y,
@@ -418,7 +418,7 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
     r.below(case, "momentum_error_rel", max_momentum_err, 1e-10);
     // XSPH moves particles with a smoothed velocity, which the energy balance does not
     // see: a few per cent through a collision this violent.
-    r.below(case, "energy_drift_rel", solid.energy.drift_rel().abs(), 0.05);
+    r.below(case, "energy_drift_rel", solid.energies().drift_rel().abs(), 0.05);
     r.above(case, "min_pair_distance_over_dx", min_pair / dx, 0.5);
     r.num(case, "min_distance_between_rings_over_dx", min_cross / dx);
     r.num(case, "rebound_speed_left_m_s", v_left);

@@ -49,7 +49,7 @@ fn results_identical_on_one_and_two_threads() {
             for _ in 0..40 {
                 solid.step().unwrap();
             }
-            (solid.p.clone(), solid.energy)
+            (solid.p.clone(), solid.energies())
         })
     };
     let (a, ea) = run(1);

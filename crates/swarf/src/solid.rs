@@ -295,8 +295,9 @@ pub struct Solid {
     pub step: u64,
     /// The time step \[s\].
     pub dt: f64,
-    /// Energies so far.
-    pub energy: Energies,
+    /// The energy integrals so far (kinetic and elastic are formed on demand by
+    /// [`energies`](Self::energies)).
+    energy: Energies,
     /// Adiabatic heating (ρ c_p dT = χ σ_y dε_p) when no thermal model is coupled.
     pub adiabatic: bool,
     /// The coupled heat equation, if any (see [`Solid::with_thermal`]).
@@ -364,8 +365,7 @@ impl Solid {
         let (el, eps_a) = (&s.material.elastic, s.params.artificial_stress);
         s.terms = s.rhoh.iter().zip(&s.sh).map(|(rho, sh)| StressTerms::of(el, eps_a, *rho, sh)).collect();
         s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now());
-        s.measure_energies();
-        s.energy.initial_total = s.energy.total();
+        s.energy.initial_total = s.energies().total();
         s
     }
 
@@ -406,7 +406,7 @@ impl Solid {
         w.f64(self.time);
         w.u64(self.step);
         w.f64(self.dt);
-        let e = &self.energy;
+        let e = self.energies();
         for v in [
             e.kinetic,
             e.elastic,
@@ -444,6 +444,8 @@ impl Solid {
         self.time = r.f64()?;
         self.step = r.u64()?;
         self.dt = r.f64()?;
+        // The kinetic and elastic energy are read back for the format's sake; `energies`
+        // forms them from the restored state.
         let e = &mut self.energy;
         for v in [
             &mut e.kinetic,
@@ -784,7 +786,9 @@ impl Solid {
         Ok(())
     }
 
-    fn measure_energies(&mut self) {
+    /// The energies now: the kinetic and elastic energy of the current state, summed over
+    /// a tree fixed by the particle count, and the integrals of the run so far.
+    pub fn energies(&self) -> Energies {
         let el = self.material.elastic;
         let (g, k) = (el.shear_modulus(), el.bulk_modulus());
         let p = &self.p;
@@ -795,33 +799,21 @@ impl Solid {
                 p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k)),
             ]
         });
-        self.energy.kinetic = kinetic;
-        self.energy.elastic = elastic;
+        Energies { kinetic, elastic, ..self.energy }
     }
 
+    /// Adds the step's dissipation and work to the energy integrals.
     fn accumulate_energies(&mut self, dt: f64) {
-        let el = self.material.elastic;
-        let (g, k) = (el.shear_modulus(), el.bulk_modulus());
         let (p, rates, pp, vh) = (&self.p, &self.rates, &self.plastic_power, &self.vh);
         // One pass, summed over a tree fixed by the particle count (the same bits on any
         // number of threads).
-        let [viscous, plastic, external, art, kinetic, elastic] = fixed_sum(p.len(), Par::Rayon, |i| {
-            let pr = el.pressure(p.rho[i]);
-            [
-                rates[i].av_power,
-                pp[i] * p.mass[i],
-                p.f_ext[i].dot(&vh[i]),
-                rates[i].as_power,
-                0.5 * p.mass[i] * p.v[i].norm_squared(),
-                p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k)),
-            ]
+        let [viscous, plastic, external, art] = fixed_sum(p.len(), Par::Rayon, |i| {
+            [rates[i].av_power, pp[i] * p.mass[i], p.f_ext[i].dot(&vh[i]), rates[i].as_power]
         });
         self.energy.viscous += viscous * dt;
         self.energy.plastic_work += plastic * dt;
         self.energy.external_work += external * dt;
         self.energy.artificial_stress_work += art * dt;
-        self.energy.kinetic = kinetic;
-        self.energy.elastic = elastic;
     }
 
     /// The first particle the integration found non-finite, too dense or too light, or
