@@ -55,7 +55,7 @@ impl ThermalSetup {
 /// The conduction interval k of [`ThermalSetup::standard`], in mechanical steps. The
 /// thermal step limit is about 10³ mechanical steps in the cases of `cases.md`; the
 /// verification suite (`thermal_subcycling`) measures what k changes in a short cut.
-pub const CONDUCTION_EVERY: u32 = 20;
+pub const CONDUCTION_EVERY: u32 = 50;
 
 /// A rigid, heat-conducting body moving at constant velocity (the tool): particles that
 /// carry temperature only.
