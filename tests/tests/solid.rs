@@ -129,7 +129,7 @@ fn sheared_block(model: swarf_thermal::ThermalModel, threads: usize) -> (swarf::
             solid.step().unwrap();
         }
         let th = solid.thermal.as_ref().unwrap();
-        (th.audit, solid.p.temp.clone(), solid.p.eps_p.iter().cloned().fold(0.0, f64::max))
+        (th.audit(&solid.p), solid.p.temp.clone(), solid.p.eps_p.iter().cloned().fold(0.0, f64::max))
     })
 }
 
@@ -180,7 +180,7 @@ fn heat_crosses_from_a_tool_body_into_the_workpiece_and_the_audit_closes() {
         let th = solid.thermal.as_ref().unwrap();
         let hottest = solid.p.temp.iter().cloned().fold(0.0, f64::max);
         assert!(hottest > 305.0, "{model:?}: the workpiece next to the tool should warm, max {hottest}");
-        let a = th.audit;
+        let a = th.audit(&solid.p);
         let residual = a.thermal - a.initial_thermal + a.surface_loss + a.dirichlet_removed - a.generated();
         let moved: f64 = {
             let tool = th.tool.as_ref().unwrap();

@@ -517,7 +517,7 @@ fn drive(
     let wall = d.wall_before + start.elapsed().as_secs_f64();
     let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
-    let a = th.audit;
+    let a = th.audit(&solid.p);
     let summary = Summary {
         fc_mean_n_per_mm: d.fc_sum / d.n_avg.max(1) as f64,
         ft_mean_n_per_mm: d.ft_sum / d.n_avg.max(1) as f64,

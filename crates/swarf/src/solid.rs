@@ -426,7 +426,7 @@ impl Solid {
         w.slice(&self.rates.iter().map(|k| k.dx).collect::<Vec<_>>());
         w.slice(&self.rates.iter().map(|m| m.dv).collect::<Vec<_>>());
         if let Some(th) = &self.thermal {
-            th.save_state(w);
+            th.save_state(&self.p, w);
         }
     }
 
@@ -534,7 +534,7 @@ impl Solid {
         }
         let plastic = self.integrate(dt);
         if let Some(th) = self.thermal.as_mut() {
-            th.finish_correct(&self.p, dt);
+            th.finish_correct(dt);
         }
         lap(&mut clock, &mut self.times.integrate);
         plastic?;

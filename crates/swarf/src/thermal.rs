@@ -121,8 +121,8 @@ impl ThermalAudit {
 pub struct Thermal {
     /// Boundary treatment and constants.
     pub setup: ThermalSetup,
-    /// Heat flows so far.
-    pub audit: ThermalAudit,
+    /// Heat flows so far (the thermal energy is formed on demand by [`audit`](Self::audit)).
+    audit: ThermalAudit,
     /// The tool, if one conducts heat with the workpiece.
     pub tool: Option<RigidBody>,
     conductivity: f64,
@@ -389,14 +389,14 @@ impl Thermal {
     }
 
     /// Writes the thermal state into a checkpoint.
-    pub(crate) fn save_state(&self, w: &mut crate::checkpoint::Writer) {
+    pub(crate) fn save_state(&self, p: &Particles, w: &mut crate::checkpoint::Writer) {
         w.slice(&self.rate);
         w.slice(&self.cond_rate);
         w.slice(&self.loss_rate);
         w.f64(self.loss_power);
         w.slice(&self.surface);
         w.slice(self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
-        let a = &self.audit;
+        let a = self.audit(p);
         for v in [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed, a.initial_thermal, a.thermal]
         {
             w.f64(v);
@@ -454,13 +454,16 @@ impl Thermal {
         &self.rate[..self.n_work]
     }
 
-    /// The tool's corrector and the thermal energy, after the workpiece's temperatures
-    /// were corrected.
-    pub(crate) fn finish_correct(&mut self, p: &Particles, dt: f64) {
+    /// The tool's corrector, after the workpiece's temperatures were corrected.
+    pub(crate) fn finish_correct(&mut self, dt: f64) {
         if let Some(t) = self.tool.as_mut() {
             let rate = &self.rate[self.n_work..];
             t.temp.par_iter_mut().zip(rate).with_min_len(4096).for_each(|(tt, r)| *tt += dt * r);
         }
-        self.audit.thermal = self.thermal_energy(p);
+    }
+
+    /// The energy audit now: the heat flows so far and Σ m c_p T of the current state.
+    pub fn audit(&self, p: &Particles) -> ThermalAudit {
+        ThermalAudit { thermal: self.thermal_energy(p), ..self.audit }
     }
 }
