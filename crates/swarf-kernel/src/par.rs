@@ -127,9 +127,62 @@ where
     std::array::from_fn(|k| a[k] + b[k])
 }
 
+/// As [`fixed_sum`], with each index's own element of `out` to write: returns
+/// Σ_i f(i, &mut out[i]) over the same tree as `fixed_sum(out.len(), …)`, so the same bits,
+/// while `f` also fills `out` (a pass that writes a per-particle result and sums a total).
+pub fn fixed_sum_mut<const K: usize, T, F>(out: &mut [T], par: Par, f: F) -> [f64; K]
+where
+    T: Send,
+    F: Fn(usize, &mut T) -> [f64; K] + Sync,
+{
+    sum_range_mut(0, out, par, &f)
+}
+
+fn sum_range_mut<const K: usize, T, F>(lo: usize, out: &mut [T], par: Par, f: &F) -> [f64; K]
+where
+    T: Send,
+    F: Fn(usize, &mut T) -> [f64; K] + Sync,
+{
+    if out.len() <= SUM_CHUNK {
+        let mut acc = [0.0; K];
+        for (k, o) in out.iter_mut().enumerate() {
+            let v = f(lo + k, o);
+            for c in 0..K {
+                acc[c] += v[c];
+            }
+        }
+        return acc;
+    }
+    // The split of `sum_range` for the range lo..lo + len.
+    let half = out.len().div_ceil(SUM_CHUNK) / 2 * SUM_CHUNK;
+    let (left, right) = out.split_at_mut(half);
+    let (a, b) = match par {
+        Par::Seq => (sum_range_mut(lo, left, par, f), sum_range_mut(lo + half, right, par, f)),
+        Par::Rayon => join(|| sum_range_mut(lo, left, par, f), || sum_range_mut(lo + half, right, par, f)),
+    };
+    std::array::from_fn(|k| a[k] + b[k])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fixed_sum_mut_has_the_bits_of_fixed_sum_and_writes_every_element() {
+        let f = |i: usize| [1.0 / (1.0 + i as f64), (i as f64).sin() * 1e-3];
+        for n in [0, 1, 2047, 2048, 2049, 100_003] {
+            let reference = fixed_sum(n, Par::Seq, f);
+            for par in [Par::Seq, Par::Rayon] {
+                let mut out = vec![usize::MAX; n];
+                let sum = fixed_sum_mut(&mut out, par, |i, o| {
+                    *o = i;
+                    f(i)
+                });
+                assert_eq!(sum.map(f64::to_bits), reference.map(f64::to_bits), "n = {n}, {par:?}");
+                assert!(out.iter().enumerate().all(|(i, &o)| o == i), "n = {n}, {par:?}");
+            }
+        }
+    }
 
     #[test]
     fn every_row_is_visited_once_with_its_own_slice() {

@@ -5,7 +5,7 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, fixed_sum};
+use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, fixed_sum, fixed_sum_mut};
 use swarf_thermal::{Conduction, Convection, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel, add_surface_loss};
 
 use crate::particles::{Particles, flags};
@@ -298,30 +298,33 @@ impl Thermal {
     ) -> (f64, f64) {
         let n = self.n_work;
         let cp = self.specific_heat;
-        (&mut self.vol[..n], &mut self.rho_cp[..n]).into_par_iter().enumerate().with_min_len(4096).for_each(
-            |(i, (v, rc))| {
-                *v = vol[i];
-                *rc = rho[i] * cp;
-            },
-        );
         if refresh {
+            // The workpiece's half-step volumes and ρ c_p beside the tool's, for the
+            // conduction and the surface losses (between refreshes the passes below read
+            // the solid's arrays directly, the same values).
+            (&mut self.vol[..n], &mut self.rho_cp[..n]).into_par_iter().enumerate().with_min_len(4096).for_each(
+                |(i, (v, rc))| {
+                    *v = vol[i];
+                    *rc = rho[i] * cp;
+                },
+            );
             self.refresh_conduction(p, xh, nl, t);
         }
         // The heat a Dirichlet layer takes is what conduction carries out of the free
         // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
         // Heat generated inside a held particle leaves through the Dirichlet layer.
-        let (hv, vv, cr) = (&self.held, &self.vol, &self.cond_rate);
-        let [held] = fixed_sum(self.rate.len(), Par::Rayon, |i| {
-            [match (hv[i], i < n) {
-                (false, _) => -vv[i] * cr[i],
-                (true, true) => vv[i] * (p.q_plastic[i] + p.q_fric[i]),
+        // One pass: each particle's dT/dt, and its part of the held power.
+        let (hold, tool_vol, cond, rho_cp, loss) =
+            (&self.held, &self.vol, &self.cond_rate, &self.rho_cp, &self.loss_rate);
+        let [held] = fixed_sum_mut(&mut self.rate, Par::Rayon, |i, r| {
+            let (source, rc) = if i < n { (p.q_plastic[i] + p.q_fric[i], rho[i] * cp) } else { (0.0, rho_cp[i]) };
+            *r = if hold[i] { 0.0 } else { (cond[i] + source) / rc + loss[i] };
+            [match (hold[i], i < n) {
+                (false, true) => -vol[i] * cond[i],
+                (false, false) => -tool_vol[i] * cond[i],
+                (true, true) => vol[i] * (p.q_plastic[i] + p.q_fric[i]),
                 (true, false) => 0.0,
             }]
-        });
-        let (cond, rho_cp, loss, hold) = (&self.cond_rate, &self.rho_cp, &self.loss_rate, &self.held);
-        self.rate.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, r)| {
-            let source = if i < n { p.q_plastic[i] + p.q_fric[i] } else { 0.0 };
-            *r = if hold[i] { 0.0 } else { (cond[i] + source) / rho_cp[i] + loss[i] };
         });
         (self.loss_power, held)
     }
