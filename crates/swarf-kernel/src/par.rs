@@ -128,7 +128,7 @@ where
 }
 
 /// As [`fixed_sum`], with each index's own element of `out` to write: returns
-/// Σ_i f(i, &mut out[i]) over the same tree as `fixed_sum(out.len(), …)`, so the same bits,
+/// `Σ_i f(i, &mut out[i])` over the same tree as `fixed_sum(out.len(), …)`, so the same bits,
 /// while `f` also fills `out` (a pass that writes a per-particle result and sums a total).
 pub fn fixed_sum_mut<const K: usize, T, F>(out: &mut [T], par: Par, f: F) -> [f64; K]
 where
