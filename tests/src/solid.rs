@@ -225,6 +225,8 @@ fn plate_run(periods: f64, artificial_stress: bool, frames: Option<&std::path::P
         (elastic.young * hgt * hgt * k.powi(4) / (12.0 * elastic.density * (1.0 - elastic.poisson.powi(2)))).sqrt();
     let period_theory = 2.0 * std::f64::consts::PI / omega;
     let mut solid = Solid::new(p, mat, params);
+    // The pairs of every step, for the smallest pair distance.
+    solid.keep_neighbours(true);
     let tip = nearest(&solid.p.x, Vector2::new(l, 0.0));
     let y0 = solid.p.x[tip].y;
     let mut series = frames.map(|d| VtuSeries::new(d, "plate"));
@@ -248,7 +250,7 @@ fn plate_run(periods: f64, artificial_stress: bool, frames: Option<&std::path::P
             t.push(solid.time);
             y.push(solid.p.x[tip].y - y0);
         }
-        min_pair = min_pair.min(solid.min_pair_distance());
+        min_pair = min_pair.min(solid.min_pair_distance().expect("the pairs are kept"));
     }
     // Period from the zero crossings of the tip displacement after t = 0 (half a period
     // apart).
@@ -364,6 +366,8 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
     let total_mass: f64 = p.mass.iter().sum();
     let momentum_scale = total_mass * v0;
     let mut solid = Solid::new(p, mat, params);
+    // The pairs of every step, for the distances within and between the rings.
+    solid.keep_neighbours(true);
     let ring = |solid: &Solid, i: usize| ring_of[solid.p.id[i] as usize];
     let mut series = opts.plot_dir.as_ref().map(|d| {
         let dir = d.join("rings");
@@ -388,7 +392,7 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
         // Clumping shows as pairs of one ring closing up; the impact front is compressed
         // by design and reported apart.
         for i in 0..solid.p.len() {
-            let nl = solid.neighbours();
+            let nl = solid.neighbours().expect("the pairs are kept");
             for pr in nl.neighbours(i) {
                 if ring(&solid, i) == ring(&solid, pr.j()) {
                     min_pair = min_pair.min(nl.r(i, pr));
@@ -409,8 +413,14 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
         mass[k] += solid.p.mass[i];
     }
     let (v_left, v_right) = (vel[0].x / mass[0], vel[1].x / mass[1]);
-    let touching = (0..solid.p.len())
-        .any(|i| solid.neighbours().neighbours(i).iter().any(|pr| ring(&solid, i) != ring(&solid, pr.j())));
+    let touching = (0..solid.p.len()).any(|i| {
+        solid
+            .neighbours()
+            .expect("the pairs are kept")
+            .neighbours(i)
+            .iter()
+            .any(|pr| ring(&solid, i) != ring(&solid, pr.j()))
+    });
     let separate = failed.is_none() && v_left < 0.0 && v_right > 0.0 && !touching;
     if let Some(e) = &failed {
         eprintln!("{case}: {e}");

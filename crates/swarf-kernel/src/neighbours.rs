@@ -6,7 +6,8 @@
 //! is then a pure function of the positions, whether it was rebuilt this step or filtered
 //! from a list built earlier with a skin, and whatever the number of threads.
 
-use crate::par::{Par, for_each_mut, for_each_row_mut, for_each_row_mut_with};
+use crate::par::{GRAIN, Par, for_each_mut, for_each_row_mut, for_each_row_mut_with};
+use rayon::prelude::*;
 use wide::f64x2;
 
 use crate::{Kernel, Vector};
@@ -161,6 +162,115 @@ impl<const D: usize> NeighbourList<D> {
 fn pair_geometry<const D: usize, K: Kernel<D>>(x: &[Vector<D>], i: usize, j: usize, kernel: &K) -> Pair {
     let r = (x[j] - x[i]).norm();
     Pair { w: kernel.w(r), f: kernel.f(r), j: j as u32 }
+}
+
+thread_local! {
+    /// A thread's buffer for rows of more than 64 candidates in
+    /// [`NeighbourSearch::visit_rows`] (grown once, then reused).
+    static LONG_ROW: std::cell::RefCell<Vec<Pair>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Of a row of at most 64 candidates `r` of particle i, bit b set when candidate b lies
+/// inside r² < `r2` and `keep(i, j)`: r² two candidates at a time, summed over the
+/// components in the order of `norm_squared` (the same bits and decisions).
+#[inline]
+fn kept_mask<const D: usize>(
+    x: &[Vector<D>],
+    i: usize,
+    r: &[u32],
+    r2: f64,
+    keep: &impl Fn(usize, usize) -> bool,
+) -> u64 {
+    let xi = x[i];
+    let (r2v, xiv) = (f64x2::splat(r2), std::array::from_fn::<f64x2, D, _>(|c| f64x2::splat(xi[c])));
+    let mut m = 0u64;
+    let mut twos = r.chunks_exact(2);
+    for (b, two) in (&mut twos).enumerate() {
+        let (j0, j1) = (two[0] as usize, two[1] as usize);
+        let (a0, a1) = (&x[j0], &x[j1]);
+        let d = f64x2::new([a0[0], a1[0]]) - xiv[0];
+        let mut d2 = d * d;
+        for c in 1..D {
+            let d = f64x2::new([a0[c], a1[c]]) - xiv[c];
+            d2 += d * d;
+        }
+        let near = u64::from(d2.simd_lt(r2v).to_bitmask());
+        let kept_by = u64::from(keep(i, j0)) | (u64::from(keep(i, j1)) << 1);
+        m |= (near & kept_by) << (2 * b);
+    }
+    if let [j] = twos.remainder() {
+        let inside = (x[*j as usize] - xi).norm_squared() < r2 && keep(i, *j as usize);
+        m |= u64::from(inside) << (r.len() - 1);
+    }
+    m
+}
+
+/// How many candidates of a row longer than 64 are inside and kept.
+fn count_long<const D: usize>(
+    x: &[Vector<D>],
+    i: usize,
+    r: &[u32],
+    r2: f64,
+    keep: &impl Fn(usize, usize) -> bool,
+) -> usize {
+    r.iter().filter(|&&j| (x[j as usize] - x[i]).norm_squared() < r2 && keep(i, j as usize)).count()
+}
+
+/// The pairs of the candidates of `r` (at most 64) selected by the mask `m` into `dst`
+/// (`m.count_ones()` long), in order, two at a time (the kernel in two lanes, the same
+/// bits as one pair at a time), with the indices shifted by `shift`.
+#[inline]
+fn form_masked<const D: usize, K: Kernel<D>>(
+    x: &[Vector<D>],
+    i: usize,
+    r: &[u32],
+    mut m: u64,
+    kernel: &K,
+    shift: u32,
+    dst: &mut [Pair],
+) {
+    let mut next = || {
+        let b = m.trailing_zeros() as usize;
+        m &= m - 1;
+        r[b]
+    };
+    let xi = x[i];
+    let mut twos = dst.chunks_exact_mut(2);
+    for two in &mut twos {
+        let (j0, j1) = (next(), next());
+        let r2 = f64x2::new([(x[j0 as usize] - xi).norm_squared(), (x[j1 as usize] - xi).norm_squared()]);
+        let (w, f) = kernel.w_f_x2(r2.sqrt());
+        let (w, f) = (w.to_array(), f.to_array());
+        two[0] = Pair { w: w[0], f: f[0], j: j0 + shift };
+        two[1] = Pair { w: w[1], f: f[1], j: j1 + shift };
+    }
+    if let [last] = twos.into_remainder() {
+        let mut p = pair_geometry(x, i, next() as usize, kernel);
+        p.j += shift;
+        *last = p;
+    }
+}
+
+/// The pairs of a row longer than 64 candidates, in order, each passed to `push`.
+#[allow(clippy::too_many_arguments)]
+fn form_long<const D: usize, K: Kernel<D>>(
+    x: &[Vector<D>],
+    i: usize,
+    r: &[u32],
+    r2: f64,
+    keep: &impl Fn(usize, usize) -> bool,
+    kernel: &K,
+    shift: u32,
+    mut push: impl FnMut(Pair),
+) {
+    let xi = x[i];
+    for &j in r {
+        if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
+            let mut p = pair_geometry(x, i, j as usize, kernel);
+            p.j += shift;
+            push(p);
+        }
+    }
 }
 
 /// A uniform grid of cells with the particles sorted by cell.
@@ -416,6 +526,52 @@ impl<const D: usize> NeighbourSearch<D> {
         rebuilt
     }
 
+    /// The rows of [`update_with`](Self::update_with) visited without being stored:
+    /// `visit(i, row_i, &mut items[i])` sees the pairs, in the order and with the bits
+    /// that `update` would store as row i, formed in a buffer of the thread's (a pass that
+    /// needs each row once saves writing the list to memory). Call
+    /// [`prepare`](Self::prepare) with the same `x` first.
+    pub fn visit_rows<K, U, F>(&self, x: &[Vector<D>], kernel: &K, par: Par, items: &mut [U], visit: &F)
+    where
+        K: Kernel<D>,
+        U: Send,
+        F: Fn(usize, &[Pair], &mut U) + Sync,
+    {
+        let n = x.len();
+        assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
+        assert_eq!(items.len(), n, "one item per particle");
+        let r2 = self.radius * self.radius;
+        let (cand, offs) = (&self.cand, &self.cand_offsets);
+        let keep = |_: usize, _: usize| true;
+        let one = |buf: &mut [Pair; 64], i: usize, item: &mut U| {
+            let r = &cand[offs[i]..offs[i + 1]];
+            if r.len() <= 64 {
+                let m = kept_mask(x, i, r, r2, &keep);
+                let dst = &mut buf[..m.count_ones() as usize];
+                form_masked(x, i, r, m, kernel, 0, dst);
+                visit(i, dst, item);
+            } else {
+                LONG_ROW.with_borrow_mut(|long| {
+                    long.clear();
+                    form_long(x, i, r, r2, &keep, kernel, 0, |p| long.push(p));
+                    visit(i, long, item);
+                });
+            }
+        };
+        let empty = || [Pair::default(); 64];
+        match par {
+            Par::Seq => {
+                let mut buf = empty();
+                items.iter_mut().enumerate().for_each(|(i, item)| one(&mut buf, i, item));
+            }
+            Par::Rayon => items
+                .par_iter_mut()
+                .with_min_len(GRAIN)
+                .enumerate()
+                .for_each_init(empty, |buf, (i, item)| one(buf, i, item)),
+        }
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn fill_rows<K, U, F>(
         &mut self,
@@ -441,35 +597,8 @@ impl<const D: usize> NeighbourSearch<D> {
         // candidates (nearly all), so that pass two forms the pairs without testing again.
         self.kept.resize(n, 0);
         for_each_mut(&mut self.kept, par, |i, kept| {
-            let xi = x[i];
             let r = row(i);
-            let inside = |j: u32| (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize);
-            if r.len() <= 64 {
-                // Two candidates at a time: r² in two lanes, summed over the components in
-                // the order of `norm_squared`, so the same bits and the same decisions.
-                let (r2v, xiv) = (f64x2::splat(r2), std::array::from_fn::<f64x2, D, _>(|c| f64x2::splat(xi[c])));
-                let mut m = 0u64;
-                let mut twos = r.chunks_exact(2);
-                for (b, two) in (&mut twos).enumerate() {
-                    let (j0, j1) = (two[0] as usize, two[1] as usize);
-                    let (a0, a1) = (&x[j0], &x[j1]);
-                    let d = f64x2::new([a0[0], a1[0]]) - xiv[0];
-                    let mut d2 = d * d;
-                    for c in 1..D {
-                        let d = f64x2::new([a0[c], a1[c]]) - xiv[c];
-                        d2 += d * d;
-                    }
-                    let near = u64::from(d2.simd_lt(r2v).to_bitmask());
-                    let kept_by = u64::from(keep(i, j0)) | (u64::from(keep(i, j1)) << 1);
-                    m |= (near & kept_by) << (2 * b);
-                }
-                if let [j] = twos.remainder() {
-                    m |= u64::from(inside(*j)) << (r.len() - 1);
-                }
-                *kept = m;
-            } else {
-                *kept = r.iter().filter(|&&j| inside(j)).count() as u64;
-            }
+            *kept = if r.len() <= 64 { kept_mask(x, i, r, r2, keep) } else { count_long(x, i, r, r2, keep) as u64 };
         });
         // Appended rows: their own offsets, from 0, then shifted onto the list's.
         let (base_rows, base_pairs) = if append { (out.len(), out.pairs.len()) } else { (0, 0) };
@@ -495,44 +624,17 @@ impl<const D: usize> NeighbourSearch<D> {
         let offsets: &[usize] = if append { &self.row_offsets } else { &out.offsets };
         let kept = &self.kept;
         assert_eq!(items.len(), n, "one item per particle");
-        let geometry = |i: usize, j: u32| {
-            let mut p = pair_geometry(x, i, j as usize, kernel);
-            p.j += shift;
-            p
-        };
         let dst_pairs = &mut out.pairs[base_pairs..];
         for_each_row_mut_with(offsets, dst_pairs, items, par, &|i, dst: &mut [Pair], item: &mut U| {
             let r = row(i);
             if r.len() <= 64 {
-                let mut m = kept[i];
-                let mut next = || {
-                    let b = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    r[b]
-                };
-                // Two pairs at a time (the kernel in two lanes, the same bits).
-                let mut twos = dst.chunks_exact_mut(2);
-                for two in &mut twos {
-                    let (j0, j1) = (next(), next());
-                    let xi = x[i];
-                    let r2 = f64x2::new([(x[j0 as usize] - xi).norm_squared(), (x[j1 as usize] - xi).norm_squared()]);
-                    let (w, f) = kernel.w_f_x2(r2.sqrt());
-                    let (w, f) = (w.to_array(), f.to_array());
-                    two[0] = Pair { w: w[0], f: f[0], j: j0 + shift };
-                    two[1] = Pair { w: w[1], f: f[1], j: j1 + shift };
-                }
-                if let [last] = twos.into_remainder() {
-                    *last = geometry(i, next());
-                }
+                form_masked(x, i, r, kept[i], kernel, shift, dst);
             } else {
-                let xi = x[i];
                 let mut k = 0;
-                for &j in r {
-                    if (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize) {
-                        dst[k] = geometry(i, j);
-                        k += 1;
-                    }
-                }
+                form_long(x, i, r, r2, keep, kernel, shift, |p| {
+                    dst[k] = p;
+                    k += 1;
+                });
             }
             visit(i, dst, item);
         });
@@ -818,6 +920,44 @@ mod tests {
         for (i, &(owner, sum)) in sums.iter().enumerate() {
             let expected: f64 = plain.neighbours(i).iter().map(|p| p.w).sum();
             assert_eq!((owner, sum.to_bits()), (i, expected.to_bits()));
+        }
+    }
+
+    #[test]
+    fn visited_rows_are_the_rows_the_list_would_hold() {
+        // Short rows (h = 1.3 Δx, the bit-mask path) and long ones (h = 3 Δx, about 110
+        // candidates), after moving the particles less than half the skin, sequential and
+        // parallel: the pairs visited equal the stored rows, bit for bit.
+        let dx = 0.01;
+        let jitter = |t: f64| {
+            (0..37 * 29)
+                .map(|k| {
+                    let k = k as f64;
+                    Vector::<2>::new((k % 37.0).floor() * dx + 2e-4 * (k + t).cos(), (k / 37.0).floor() * dx)
+                })
+                .collect::<Vec<Vector<2>>>()
+        };
+        for h in [1.3 * dx, 3.0 * dx] {
+            let kernel = CubicSpline::<2>::new(h);
+            for par in [Par::Seq, Par::Rayon] {
+                let mut search = NeighbourSearch::new(kernel.support_radius(), 0.1 * dx);
+                let mut stored = NeighbourList::new();
+                for t in [0.0, 0.3] {
+                    let x = jitter(t);
+                    search.update(&x, &kernel, par, &mut stored);
+                    let mut rows = vec![Vec::new(); x.len()];
+                    search.visit_rows(&x, &kernel, par, &mut rows, &|_, row: &[Pair], out: &mut Vec<Pair>| {
+                        *out = row.to_vec();
+                    });
+                    let mut long = 0;
+                    for (i, row) in rows.iter().enumerate() {
+                        assert_eq!(row.as_slice(), stored.neighbours(i), "row {i}, h = {h}, {par:?}");
+                        long += usize::from(row.len() > 64);
+                    }
+                    assert_eq!(long > 0, h > 2.0 * dx, "long rows present for h = {h}");
+                }
+                assert_eq!(search.builds(), 1, "the second positions reuse the candidates");
+            }
         }
     }
 

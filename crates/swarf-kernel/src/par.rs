@@ -16,7 +16,7 @@ pub enum Par {
 }
 
 /// Rows handed to one task at the least; below this the work runs sequentially.
-const GRAIN: usize = 512;
+pub(crate) const GRAIN: usize = 512;
 
 /// Calls `f(i, row_i)` for every row `i` of a compressed-row array: row `i` is
 /// `data[offsets[i]..offsets[i + 1]]`. With [`Par::Rayon`] the rows are split recursively

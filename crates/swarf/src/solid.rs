@@ -307,7 +307,11 @@ pub struct Solid {
     times: PhaseTimes,
     kernel: CubicSpline<2>,
     search: NeighbourSearch<2>,
+    /// The pairs of the last rate evaluation, when `nl_fresh`: stored on the steps whose
+    /// thermal refresh reads them, on every step with `keep_neighbours`.
     nl: NeighbourList<2>,
+    nl_fresh: bool,
+    keep_neighbours: bool,
     vol: Vec<f64>,
     xh: Vec<Vector2<f64>>,
     vh: Vec<Vector2<f64>>,
@@ -339,6 +343,8 @@ impl Solid {
             w_dx: kernel.w(params.dx),
             kernel,
             nl: NeighbourList::new(),
+            nl_fresh: false,
+            keep_neighbours: false,
             vol: p.mass.iter().zip(&p.rho).map(|(m, rho)| m / rho).collect(),
             xh: p.x.clone(),
             vh: p.v.clone(),
@@ -364,7 +370,8 @@ impl Solid {
         };
         let (el, eps_a) = (&s.material.elastic, s.params.artificial_stress);
         s.terms = s.rhoh.iter().zip(&s.sh).map(|(rho, sh)| StressTerms::of(el, eps_a, *rho, sh)).collect();
-        s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now());
+        // The pairs are stored: a thermal model coupled next starts from them.
+        s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now(), true);
         s.energy.initial_total = s.energies().total();
         s
     }
@@ -493,10 +500,19 @@ impl Solid {
         &self.kernel
     }
 
-    /// The neighbour list of the last rate evaluation (half-step positions); rows beyond
-    /// the workpiece's, if any, are the tool's (the thermal model appends them).
-    pub fn neighbours(&self) -> &NeighbourList<2> {
-        &self.nl
+    /// The neighbour list of the last rate evaluation (half-step positions), if that step
+    /// stored it: every step after [`keep_neighbours`](Self::keep_neighbours), otherwise
+    /// only the steps of a thermal refresh. Rows beyond the workpiece's, if any, are the
+    /// tool's (the thermal model appends them).
+    pub fn neighbours(&self) -> Option<&NeighbourList<2>> {
+        self.nl_fresh.then_some(&self.nl)
+    }
+
+    /// Whether every step keeps its pairs for [`neighbours`](Self::neighbours) (by
+    /// default only the steps whose thermal refresh reads them do; the others form each
+    /// row, use it and drop it, which saves writing the list to memory). Changes no result.
+    pub fn keep_neighbours(&mut self, on: bool) {
+        self.keep_neighbours = on;
     }
 
     /// Heap bytes of the solver's arrays.
@@ -526,7 +542,8 @@ impl Solid {
         self.predict(0.5 * dt);
         lap(&mut clock, &mut self.times.predict);
         // 2–3. Neighbours, external forces and rates at the half step.
-        let rebuilt = self.rates(ext, self.time + 0.5 * dt, &mut clock);
+        let store = self.keep_neighbours || (self.thermal.is_some() && self.step % self.conduction_every == 0);
+        let rebuilt = self.rates(ext, self.time + 0.5 * dt, &mut clock, store);
         // 4. Correct from the start-of-step state (temperatures with the heat sources the
         //    rates saw), return to the yield surface, clamp.
         if let Some(th) = self.thermal.as_mut() {
@@ -582,39 +599,43 @@ impl Solid {
     }
 
     /// Contact, then the neighbours at the half-step positions fused with the pair pass
-    /// (kinematics and momentum), then the heat. Returns whether the neighbour candidates
-    /// were rebuilt.
-    fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64, clock: &mut std::time::Instant) -> bool {
+    /// (kinematics and momentum), then the heat. With `store` the pairs are kept in the
+    /// neighbour list (the thermal refresh must find them there). Returns whether the
+    /// neighbour candidates were rebuilt.
+    fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64, clock: &mut std::time::Instant, store: bool) -> bool {
         // The contact forces read no neighbours and write nothing the pair pass reads
         // except the external force, which it adds to the acceleration.
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
         lap(clock, &mut self.times.contact);
-        let rebuilt = self.pair_pass();
+        let rebuilt = self.pair_pass(store);
+        self.nl_fresh = store;
         lap(clock, &mut self.times.pairs);
         if let Some(th) = self.thermal.as_mut() {
             let refresh = self.step % self.conduction_every == 0;
+            debug_assert!(!refresh || store, "a thermal refresh reads the stored pairs");
             self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &mut self.nl, t, refresh);
         }
         lap(clock, &mut self.times.thermal);
         rebuilt
     }
 
-    fn pair_pass(&mut self) -> bool {
+    fn pair_pass(&mut self, store: bool) -> bool {
         let n = self.params.artificial_stress_exponent;
         // The usual exponent as a constant, so that its powers unroll (the same products).
         match n {
-            4 => self.pair_pass_with(|w| powi(w, 4)),
-            _ if n < 0 => self.pair_pass_with(|w| 1.0 / powi(w, n.unsigned_abs())),
-            _ => self.pair_pass_with(|w| powi(w, n.unsigned_abs())),
+            4 => self.pair_pass_with(|w| powi(w, 4), store),
+            _ if n < 0 => self.pair_pass_with(|w| 1.0 / powi(w, n.unsigned_abs()), store),
+            _ => self.pair_pass_with(|w| powi(w, n.unsigned_abs()), store),
         }
     }
 
     /// The neighbour search, each row followed at once (while it and the neighbours' data
     /// are in cache) by the particle's rates: velocity gradient (with its Randles–Libersky
     /// matrix if corrected), continuity, Jaumann rate, XSPH, then the momentum equation.
-    /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx). Returns whether the
-    /// candidates were rebuilt.
-    fn pair_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync) -> bool {
+    /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx). With `store` the rows
+    /// are kept in the neighbour list, otherwise each is formed in a buffer and dropped
+    /// (the same pairs and bits). Returns whether the candidates were rebuilt.
+    fn pair_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync, store: bool) -> bool {
         let (vol, vh, rhoh, sh, p, terms) = (&self.vol, &self.vh, &self.rhoh, &self.sh, &self.p, &self.terms);
         let g = self.material.elastic.shear_modulus();
         let prm = &self.params;
@@ -708,7 +729,13 @@ impl Solid {
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
         };
-        self.search.update_with(xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.rates, &row_pass)
+        if store {
+            self.search.update_with(xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.rates, &row_pass)
+        } else {
+            let rebuilt = self.search.prepare(xh, Par::Rayon);
+            self.search.visit_rows(xh, &self.kernel, Par::Rayon, &mut self.rates, &row_pass);
+            rebuilt
+        }
     }
 
     /// The corrector, the workpiece's temperatures, the return to the yield surface and the
@@ -875,11 +902,16 @@ impl Solid {
         )
     }
 
-    /// The smallest distance between two neighbouring particles of the last step \[m\].
-    pub fn min_pair_distance(&self) -> f64 {
+    /// The smallest distance between two neighbouring particles of the last step \[m\], if
+    /// it stored its [`neighbours`](Self::neighbours).
+    pub fn min_pair_distance(&self) -> Option<f64> {
         // The workpiece's rows (after a thermal refresh the tool's follow them).
-        let nl = &self.nl;
-        (0..self.p.len()).flat_map(|i| nl.neighbours(i).iter().map(move |p| nl.r(i, p))).fold(f64::INFINITY, f64::min)
+        let nl = self.neighbours()?;
+        Some(
+            (0..self.p.len())
+                .flat_map(|i| nl.neighbours(i).iter().map(move |p| nl.r(i, p)))
+                .fold(f64::INFINITY, f64::min),
+        )
     }
 }
 
@@ -981,6 +1013,7 @@ mod tests {
             p.v[i] = Vector2::new(3.0 * sy - 1.5, 0.7 - 2.0 * sx);
         }
         let mut s = Solid::new(p, mat, SolidParams::standard(dx));
+        s.keep_neighbours(true);
         for _ in 0..30 {
             s.step().expect("a stable step");
         }
