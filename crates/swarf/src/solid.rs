@@ -253,8 +253,9 @@ struct Rates {
     as_power: f64,
 }
 
-/// The per-particle terms of the momentum equation at the half step, formed by the
-/// predictor so that the pair pass reads them for every neighbour.
+/// What the pair pass reads of a neighbour at the half step, in one record (112 bytes, a
+/// gather of two cache lines instead of one line from each of six arrays): the terms of
+/// the momentum equation, formed by the predictor, and copies of the half-step state.
 #[derive(Clone, Copy, Debug, Default)]
 struct StressTerms {
     /// σ/ρ² as (xx, yy, xy) [m⁵ kg⁻¹ s⁻²].
@@ -263,11 +264,21 @@ struct StressTerms {
     r: [f64; 3],
     /// Sound speed sqrt(K/ρ) [m s⁻¹].
     c: f64,
+    /// Position [m].
+    x: Vector2<f64>,
+    /// Velocity [m s⁻¹].
+    v: Vector2<f64>,
+    /// Density [kg m⁻³].
+    rho: f64,
+    /// Volume m/ρ [m²].
+    vol: f64,
+    /// Mass [kg].
+    m: f64,
 }
 
 impl StressTerms {
-    /// The terms of a particle with density `rho` and deviatoric stress `s`; `eps_a` is the
-    /// artificial-stress coefficient ε_A.
+    /// The stress terms of a particle with density `rho` and deviatoric stress `s`; `eps_a`
+    /// is the artificial-stress coefficient ε_A. The state's copies are left at zero.
     #[inline]
     fn of(el: &swarf_material::Elastic, eps_a: f64, rho: f64, s: &Deviator) -> Self {
         let pressure = el.pressure(rho);
@@ -277,6 +288,7 @@ impl StressTerms {
             a: [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2],
             r: artificial_stress(sig, eps_a * inv_r2),
             c: (el.bulk_modulus() / rho).sqrt(),
+            ..Default::default()
         }
     }
 }
@@ -316,7 +328,6 @@ pub struct Solid {
     xh: Vec<Vector2<f64>>,
     vh: Vec<Vector2<f64>>,
     rhoh: Vec<f64>,
-    sh: Vec<Deviator>,
     rates: Vec<Rates>,
     terms: Vec<StressTerms>,
     plastic_power: Vec<f64>,
@@ -349,7 +360,6 @@ impl Solid {
             xh: p.x.clone(),
             vh: p.v.clone(),
             rhoh: p.rho.clone(),
-            sh: p.s.clone(),
             rates: vec![Rates::default(); n],
             terms: vec![StressTerms::default(); n],
             plastic_power: vec![0.0; n],
@@ -369,7 +379,17 @@ impl Solid {
             times: PhaseTimes::default(),
         };
         let (el, eps_a) = (&s.material.elastic, s.params.artificial_stress);
-        s.terms = s.rhoh.iter().zip(&s.sh).map(|(rho, sh)| StressTerms::of(el, eps_a, *rho, sh)).collect();
+        let p = &s.p;
+        s.terms = (0..n)
+            .map(|i| StressTerms {
+                x: p.x[i],
+                v: p.v[i],
+                rho: p.rho[i],
+                vol: s.vol[i],
+                m: p.mass[i],
+                ..StressTerms::of(el, eps_a, p.rho[i], &p.s[i])
+            })
+            .collect();
         // The pairs are stored: a thermal model coupled next starts from them.
         s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now(), true);
         s.energy.initial_total = s.energies().total();
@@ -523,7 +543,7 @@ impl Solid {
             + self.nl.heap_bytes()
             + n * (size_of::<f64>() * 3
                 + 2 * size_of::<Vector2<f64>>()
-                + size_of::<Deviator>()
+                + size_of::<u8>()
                 + size_of::<Rates>()
                 + size_of::<StressTerms>()
                 + size_of::<HardeningCache>())
@@ -571,17 +591,10 @@ impl Solid {
         let p = &self.p;
         let rates = &self.rates;
         let (el, eps_a) = (&self.material.elastic, self.params.artificial_stress);
-        (
-            &mut self.xh[..],
-            &mut self.vh[..],
-            &mut self.rhoh[..],
-            &mut self.sh[..],
-            &mut self.vol[..],
-            &mut self.terms[..],
-        )
+        (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.vol[..], &mut self.terms[..])
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (xh, vh, rh, sh, vol, terms))| {
+            .for_each(|(i, (xh, vh, rh, vol, terms))| {
                 let r = &rates[i];
                 if p.flags[i] & flags::CLAMPED != 0 {
                     *xh = p.x0[i];
@@ -591,10 +604,18 @@ impl Solid {
                     *vh = p.v[i] + r.dv * half;
                 }
                 *rh = p.rho[i] + r.drho * half;
-                *sh = p.s[i].add_scaled(&r.ds, half);
+                // The half-step deviator, formed again with the same bits by the pair pass.
+                let sh = p.s[i].add_scaled(&r.ds, half);
                 // The half-step volume V = m / ρ, for the pair passes and the heat.
                 *vol = p.mass[i] / *rh;
-                *terms = StressTerms::of(el, eps_a, *rh, sh);
+                *terms = StressTerms {
+                    x: *xh,
+                    v: *vh,
+                    rho: *rh,
+                    vol: *vol,
+                    m: p.mass[i],
+                    ..StressTerms::of(el, eps_a, *rh, &sh)
+                };
             });
     }
 
@@ -636,7 +657,8 @@ impl Solid {
     /// are kept in the neighbour list, otherwise each is formed in a buffer and dropped
     /// (the same pairs and bits). Returns whether the candidates were rebuilt.
     fn pair_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync, store: bool) -> bool {
-        let (vol, vh, rhoh, sh, p, terms) = (&self.vol, &self.vh, &self.rhoh, &self.sh, &self.p, &self.terms);
+        let (vol, vh, rhoh, p, terms) = (&self.vol, &self.vh, &self.rhoh, &self.p, &self.terms);
+        let half = 0.5 * self.dt;
         let g = self.material.elastic.shear_modulus();
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
@@ -652,15 +674,15 @@ impl Solid {
             let mut l = [[0.0f64; 2]; 2];
             let mut xsph = Vector2::zeros();
             for pr in row {
-                let j = pr.j();
-                let dv = vh[j] - vi;
-                let g = (xh[j] - xi) * (vol[j] * pr.f);
+                let k = &terms[pr.j()];
+                let dv = k.v - vi;
+                let g = (k.x - xi) * (k.vol * pr.f);
                 for a in 0..2 {
                     for b in 0..2 {
                         l[a][b] += dv[a] * g[b];
                     }
                 }
-                xsph += dv * (p.mass[j] / (0.5 * (rho_i + rhoh[j])) * pr.w);
+                xsph += dv * (k.m / (0.5 * (rho_i + k.rho)) * pr.w);
             }
             let mut l = nalgebra::Matrix2::new(l[0][0], l[0][1], l[1][0], l[1][1]);
             if corrected {
@@ -668,7 +690,10 @@ impl Solid {
             }
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
             out.drho = -rho_i * (la[0][0] + la[1][1]);
-            out.ds = sh[i].jaumann_rate(la, g);
+            // The half-step deviator of the predictor, from the last step's rate (still in
+            // `out`), before the new rate replaces it.
+            let sh = p.s[i].add_scaled(&out.ds, half);
+            out.ds = sh.jaumann_rate(la, g);
             out.dx = if p.flags[i] & flags::CLAMPED != 0 { Vector2::zeros() } else { vi + xsph * prm.xsph };
 
             // The momentum equation. Two pairs at a time in the lanes of an f64x2: each
@@ -690,12 +715,12 @@ impl Solid {
                 let (k0, k1) = (&terms[j0], &terms[j1]);
                 let lane = |a: f64, b: f64| f64x2::new([a, b]);
                 let mut t = [0, 1, 2].map(|c| ai[c] + lane(k0.a[c], k1.a[c]));
-                let (v0, v1, x0, x1) = (vh[j0], vh[j1], xh[j0], xh[j1]);
+                let (v0, v1, x0, x1) = (k0.v, k1.v, k0.x, k1.x);
                 let (vx_, vy_) = (vix - lane(v0.x, v1.x), viy - lane(v0.y, v1.y));
                 let (rx, ry) = (lane(x0.x, x1.x) - xix, lane(x0.y, x1.y) - xiy);
                 let f = lane(p0.f, p1.f);
                 let (gx, gy) = (rx * f, ry * f);
-                let mj = lane(p.mass[j0], p.mass[j1]);
+                let mj = lane(k0.m, k1.m);
                 let mut as_term = zero;
                 if use_as {
                     let fn_ = lane(f_n(p0.w * inv_wdx), f_n(p1.w * inv_wdx));
@@ -711,7 +736,7 @@ impl Solid {
                 let vx = (-(vx_ * rx + vy_ * ry)).fast_min(zero);
                 let mu = h2 * vx / ((rx * rx + ry * ry) + eta2);
                 let cbar = half * (ci2 + lane(k0.c, k1.c));
-                let rbar = half * (rho_i2 + lane(rhoh[j0], rhoh[j1]));
+                let rbar = half * (rho_i2 + lane(k0.rho, k1.rho));
                 let pi = (alpha * cbar * mu + beta * mu * mu) / rbar;
                 t[0] -= pi;
                 t[1] -= pi;
@@ -995,6 +1020,40 @@ mod tests {
                 assert_eq!(powi(x, n).to_bits(), xb.powi(nb).to_bits(), "{x}^{n}");
             }
         }
+    }
+
+    /// The rates of `new` (for the first predictor) see the initial state: a uniform
+    /// expansion v = ε̇ x gives dρ/dt = −2 ρ ε̇ inside the block, and the initial pressure
+    /// of a compressed block accelerates its edge outwards.
+    #[test]
+    fn the_first_rates_see_the_initial_state() {
+        let mat = swarf_material::presets::ti6al4v();
+        let dx = 7.5e-6;
+        let n = 16;
+        let mut p = Particles::default();
+        p.add_lattice(Vector2::zeros(), [n, n], dx, mat.elastic.density, 300.0, |_| true);
+        let rate = 1e3;
+        let centre = Vector2::repeat(0.5 * (n - 1) as f64 * dx);
+        for i in 0..p.len() {
+            p.v[i] = (p.x[i] - centre) * rate;
+            p.rho[i] *= 1.001;
+        }
+        let s = Solid::new(p, mat, SolidParams::standard(dx));
+        let rho0 = mat.elastic.density * 1.001;
+        let mut inside = 0;
+        for i in 0..s.p.len() {
+            let d = s.p.x[i] - centre;
+            if d.abs().max() < 3.0 * dx {
+                inside += 1;
+                let expected = -2.0 * rho0 * rate;
+                let got = s.rates[i].drho;
+                assert!((got - expected).abs() < 1e-2 * expected.abs(), "dρ/dt at {i}: {got} against {expected}");
+            }
+            if d.x > (0.5 * (n - 1) as f64 - 0.5) * dx {
+                assert!(s.rates[i].dv.x > 0.0, "the right edge at {i} is pushed out: {}", s.rates[i].dv.x);
+            }
+        }
+        assert!(inside > 10);
     }
 
     /// The momentum pass (two pairs per lane operation) against the momentum equation of
