@@ -658,7 +658,7 @@ impl Solid {
     /// (the same pairs and bits). Returns whether the candidates were rebuilt.
     fn pair_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync, store: bool) -> bool {
         let (vol, vh, rhoh, p, terms) = (&self.vol, &self.vh, &self.rhoh, &self.p, &self.terms);
-        let half = 0.5 * self.dt;
+        let half_dt = 0.5 * self.dt;
         let g = self.material.elastic.shear_modulus();
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
@@ -669,39 +669,18 @@ impl Solid {
         let xh = &self.xh;
         let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Rates| {
             let (xi, vi, rho_i) = (xh[i], vh[i], rhoh[i]);
-            // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, written out by entry (the products of
-            // the outer product, each added to its own sum).
-            let mut l = [[0.0f64; 2]; 2];
-            let mut xsph = Vector2::zeros();
-            for pr in row {
-                let k = &terms[pr.j()];
-                let dv = k.v - vi;
-                let g = (k.x - xi) * (k.vol * pr.f);
-                for a in 0..2 {
-                    for b in 0..2 {
-                        l[a][b] += dv[a] * g[b];
-                    }
-                }
-                xsph += dv * (k.m / (0.5 * (rho_i + k.rho)) * pr.w);
-            }
-            let mut l = nalgebra::Matrix2::new(l[0][0], l[0][1], l[1][0], l[1][1]);
-            if corrected {
-                l *= rl_matrix(xh, vol, i, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
-            }
-            let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
-            out.drho = -rho_i * (la[0][0] + la[1][1]);
-            // The half-step deviator of the predictor, from the last step's rate (still in
-            // `out`), before the new rate replaces it.
-            let sh = p.s[i].add_scaled(&out.ds, half);
-            out.ds = sh.jaumann_rate(la, g);
-            out.dx = if p.flags[i] & flags::CLAMPED != 0 { Vector2::zeros() } else { vi + xsph * prm.xsph };
-
             // The momentum equation. Two pairs at a time in the lanes of an f64x2: each
             // lane computes exactly the scalar pair term, and the sums then take the lanes
             // in neighbour order, so the bits are those of one pair at a time. An odd last
             // pair fills both lanes.
             let ti = &terms[i];
+            // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, by entry, in the lanes as well (each
+            // product of the outer product added to its own sum, negated as for XSPH).
+            let mut lg = [[0.0f64; 2]; 2];
             let mut acc = Vector2::zeros();
+            // XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij, in the lanes too (v_j − v_i is the
+            // negated v_ij, exactly, so the terms are subtracted).
+            let mut xsph = Vector2::zeros();
             let mut power = 0.0;
             let mut as_power = 0.0;
             let splat = f64x2::splat;
@@ -720,6 +699,9 @@ impl Solid {
                 let (rx, ry) = (lane(x0.x, x1.x) - xix, lane(x0.y, x1.y) - xiy);
                 let f = lane(p0.f, p1.f);
                 let (gx, gy) = (rx * f, ry * f);
+                let vf = lane(k0.vol, k1.vol) * f;
+                let (gvx, gvy) = (rx * vf, ry * vf);
+                let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]].map(|r| r.map(f64x2::to_array));
                 let mj = lane(k0.m, k1.m);
                 let mut as_term = zero;
                 if use_as {
@@ -737,19 +719,40 @@ impl Solid {
                 let mu = h2 * vx / ((rx * rx + ry * ry) + eta2);
                 let cbar = half * (ci2 + lane(k0.c, k1.c));
                 let rbar = half * (rho_i2 + lane(k0.rho, k1.rho));
+                let sx = mj / rbar * lane(p0.w, p1.w);
+                let (xx, xy) = ((vx_ * sx).to_array(), (vy_ * sx).to_array());
                 let pi = (alpha * cbar * mu + beta * mu * mu) / rbar;
                 t[0] -= pi;
                 t[1] -= pi;
                 let (ax, ay) = ((t[0] * gx + t[2] * gy) * mj, (t[2] * gx + t[1] * gy) * mj);
                 let pw = half * mj * pi * (vx_ * gx + vy_ * gy);
                 let (ax, ay, pw, as_term) = (ax.to_array(), ay.to_array(), pw.to_array(), as_term.to_array());
-                for l in 0..two.len() {
-                    acc.x += ax[l];
-                    acc.y += ay[l];
-                    power += pw[l];
-                    as_power += as_term[l];
+                for n in 0..two.len() {
+                    acc.x += ax[n];
+                    acc.y += ay[n];
+                    power += pw[n];
+                    as_power += as_term[n];
+                    xsph.x -= xx[n];
+                    xsph.y -= xy[n];
+                    for a in 0..2 {
+                        for b in 0..2 {
+                            lg[a][b] -= lv[a][b][n];
+                        }
+                    }
                 }
             }
+            let mut l = nalgebra::Matrix2::new(lg[0][0], lg[0][1], lg[1][0], lg[1][1]);
+            if corrected {
+                l *= rl_matrix(xh, vol, i, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
+            }
+            let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
+            out.drho = -rho_i * (la[0][0] + la[1][1]);
+            // The half-step deviator of the predictor, from the last step's rate (still in
+            // `out`), before the new rate replaces it.
+            let sh = p.s[i].add_scaled(&out.ds, half_dt);
+            out.ds = sh.jaumann_rate(la, g);
+
+            out.dx = if p.flags[i] & flags::CLAMPED != 0 { Vector2::zeros() } else { vi + xsph * prm.xsph };
             out.dv = acc + p.f_ext[i] / p.mass[i];
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
