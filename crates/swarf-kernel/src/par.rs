@@ -100,31 +100,9 @@ pub fn fixed_sum<const K: usize, F>(n: usize, par: Par, f: F) -> [f64; K]
 where
     F: Fn(usize) -> [f64; K] + Sync,
 {
-    sum_range(0, n, par, &f)
-}
-
-fn sum_range<const K: usize, F>(lo: usize, hi: usize, par: Par, f: &F) -> [f64; K]
-where
-    F: Fn(usize) -> [f64; K] + Sync,
-{
-    if hi - lo <= SUM_CHUNK {
-        let mut acc = [0.0; K];
-        for i in lo..hi {
-            let v = f(i);
-            for k in 0..K {
-                acc[k] += v[k];
-            }
-        }
-        return acc;
-    }
-    // A split point on a chunk boundary, from the range alone.
-    let chunks = (hi - lo).div_ceil(SUM_CHUNK);
-    let mid = lo + chunks / 2 * SUM_CHUNK;
-    let (a, b) = match par {
-        Par::Seq => (sum_range(lo, mid, par, f), sum_range(mid, hi, par, f)),
-        Par::Rayon => join(|| sum_range(lo, mid, par, f), || sum_range(mid, hi, par, f)),
-    };
-    std::array::from_fn(|k| a[k] + b[k])
+    // `()` items take no memory.
+    let mut none = vec![(); n];
+    sum_range_mut(0, &mut none, par, &|i, _: &mut ()| f(i))
 }
 
 /// As [`fixed_sum`], with each index's own element of `out` to write: returns
@@ -153,7 +131,7 @@ where
         }
         return acc;
     }
-    // The split of `sum_range` for the range lo..lo + len.
+    // A split point on a chunk boundary, from the length alone.
     let half = out.len().div_ceil(SUM_CHUNK) / 2 * SUM_CHUNK;
     let (left, right) = out.split_at_mut(half);
     let (a, b) = match par {
