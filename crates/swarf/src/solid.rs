@@ -277,10 +277,21 @@ struct StressTerms {
 }
 
 impl StressTerms {
-    /// The stress terms of a particle with density `rho` and deviatoric stress `s`; `eps_a`
-    /// is the artificial-stress coefficient ε_A. The state's copies are left at zero.
+    /// The record of a particle at half-step position `x`, velocity `v`, density `rho`,
+    /// volume `vol`, mass `m` and deviatoric stress `s`; `eps_a` is the artificial-stress
+    /// coefficient ε_A.
     #[inline]
-    fn of(el: &swarf_material::Elastic, eps_a: f64, rho: f64, s: &Deviator) -> Self {
+    #[allow(clippy::too_many_arguments)]
+    fn of(
+        el: &swarf_material::Elastic,
+        eps_a: f64,
+        x: Vector2<f64>,
+        v: Vector2<f64>,
+        rho: f64,
+        vol: f64,
+        m: f64,
+        s: &Deviator,
+    ) -> Self {
         let pressure = el.pressure(rho);
         let inv_r2 = 1.0 / (rho * rho);
         let sig = [s.xx - pressure, s.yy - pressure, s.xy];
@@ -288,7 +299,11 @@ impl StressTerms {
             a: [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2],
             r: artificial_stress(sig, eps_a * inv_r2),
             c: (el.bulk_modulus() / rho).sqrt(),
-            ..Default::default()
+            x,
+            v,
+            rho,
+            vol,
+            m,
         }
     }
 }
@@ -381,14 +396,7 @@ impl Solid {
         let (el, eps_a) = (&s.material.elastic, s.params.artificial_stress);
         let p = &s.p;
         s.terms = (0..n)
-            .map(|i| StressTerms {
-                x: p.x[i],
-                v: p.v[i],
-                rho: p.rho[i],
-                vol: s.vol[i],
-                m: p.mass[i],
-                ..StressTerms::of(el, eps_a, p.rho[i], &p.s[i])
-            })
+            .map(|i| StressTerms::of(el, eps_a, p.x[i], p.v[i], p.rho[i], s.vol[i], p.mass[i], &p.s[i]))
             .collect();
         // The pairs are stored: a thermal model coupled next starts from them.
         s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now(), true);
@@ -468,6 +476,8 @@ impl Solid {
             return Err(r.error("the particle count differs from the case's"));
         }
         self.p.restore(r)?;
+        // The stored pairs are of the state replaced.
+        self.nl_fresh = false;
         self.time = r.f64()?;
         self.step = r.u64()?;
         self.dt = r.f64()?;
@@ -562,8 +572,7 @@ impl Solid {
         self.predict(0.5 * dt);
         lap(&mut clock, &mut self.times.predict);
         // 2–3. Neighbours, external forces and rates at the half step.
-        let store = self.keep_neighbours || (self.thermal.is_some() && self.step % self.conduction_every == 0);
-        let rebuilt = self.rates(ext, self.time + 0.5 * dt, &mut clock, store);
+        let rebuilt = self.rates(ext, self.time + 0.5 * dt, &mut clock, false);
         // 4. Correct from the start-of-step state (temperatures with the heat sources the
         //    rates saw), return to the yield surface, clamp.
         if let Some(th) = self.thermal.as_mut() {
@@ -608,22 +617,23 @@ impl Solid {
                 let sh = p.s[i].add_scaled(&r.ds, half);
                 // The half-step volume V = m / ρ, for the pair passes and the heat.
                 *vol = p.mass[i] / *rh;
-                *terms = StressTerms {
-                    x: *xh,
-                    v: *vh,
-                    rho: *rh,
-                    vol: *vol,
-                    m: p.mass[i],
-                    ..StressTerms::of(el, eps_a, *rh, &sh)
-                };
+                *terms = StressTerms::of(el, eps_a, *xh, *vh, *rh, *vol, p.mass[i], &sh);
             });
     }
 
     /// Contact, then the neighbours at the half-step positions fused with the pair pass
-    /// (kinematics and momentum), then the heat. With `store` the pairs are kept in the
-    /// neighbour list (the thermal refresh must find them there). Returns whether the
-    /// neighbour candidates were rebuilt.
-    fn rates(&mut self, ext: &mut dyn ExternalForces, t: f64, clock: &mut std::time::Instant, store: bool) -> bool {
+    /// (kinematics and momentum), then the heat. The pairs are kept in the neighbour list
+    /// when the thermal model refreshes (it reads them there), with `keep_neighbours`, or
+    /// when `always_store`. Returns whether the neighbour candidates were rebuilt.
+    fn rates(
+        &mut self,
+        ext: &mut dyn ExternalForces,
+        t: f64,
+        clock: &mut std::time::Instant,
+        always_store: bool,
+    ) -> bool {
+        let refresh = self.thermal.is_some() && self.step % self.conduction_every == 0;
+        let store = always_store || self.keep_neighbours || refresh;
         // The contact forces read no neighbours and write nothing the pair pass reads
         // except the external force, which it adds to the acceleration.
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
@@ -632,8 +642,6 @@ impl Solid {
         self.nl_fresh = store;
         lap(clock, &mut self.times.pairs);
         if let Some(th) = self.thermal.as_mut() {
-            let refresh = self.step % self.conduction_every == 0;
-            debug_assert!(!refresh || store, "a thermal refresh reads the stored pairs");
             self.thermal_flows = th.rates(&self.p, &self.xh, &self.vol, &self.rhoh, &mut self.nl, t, refresh);
         }
         lap(clock, &mut self.times.thermal);
@@ -657,7 +665,7 @@ impl Solid {
     /// are kept in the neighbour list, otherwise each is formed in a buffer and dropped
     /// (the same pairs and bits). Returns whether the candidates were rebuilt.
     fn pair_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync, store: bool) -> bool {
-        let (vol, vh, rhoh, p, terms) = (&self.vol, &self.vh, &self.rhoh, &self.p, &self.terms);
+        let (vol, p, terms) = (&self.vol, &self.p, &self.terms);
         let half_dt = 0.5 * self.dt;
         let g = self.material.elastic.shear_modulus();
         let prm = &self.params;
@@ -668,18 +676,18 @@ impl Solid {
         let use_as = prm.artificial_stress > 0.0;
         let xh = &self.xh;
         let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Rates| {
-            let (xi, vi, rho_i) = (xh[i], vh[i], rhoh[i]);
-            // The momentum equation. Two pairs at a time in the lanes of an f64x2: each
-            // lane computes exactly the scalar pair term, and the sums then take the lanes
-            // in neighbour order, so the bits are those of one pair at a time. An odd last
+            // One loop over the row, two pairs at a time in the lanes of an f64x2: each lane
+            // computes exactly the scalar pair terms, and the sums then take the lanes in
+            // neighbour order, so the bits are those of one pair at a time. An odd last
             // pair fills both lanes.
             let ti = &terms[i];
+            let (xi, vi, rho_i) = (ti.x, ti.v, ti.rho);
             // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, by entry, in the lanes as well (each
             // product of the outer product added to its own sum, negated as for XSPH).
             let mut lg = [[0.0f64; 2]; 2];
             let mut acc = Vector2::zeros();
-            // XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij, in the lanes too (v_j − v_i is the
-            // negated v_ij, exactly, so the terms are subtracted).
+            // XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij (v_j − v_i is the negated v_ij, exactly,
+            // so the terms are subtracted), and the momentum equation.
             let mut xsph = Vector2::zeros();
             let mut power = 0.0;
             let mut as_power = 0.0;
