@@ -6,7 +6,7 @@
 
 use std::f64::consts::PI;
 
-use wide::f64x2;
+use wide::f64x4;
 
 use crate::Vector;
 
@@ -24,12 +24,12 @@ pub trait Kernel<const D: usize>: Copy + Send + Sync + 'static {
     /// gradient with respect to particle i is ∇W_ij = F(r) r_ji, r_ji = x_j − x_i.
     fn f(&self, r: f64) -> f64;
 
-    /// (W, F) at the two distances of `r`, lane by lane the bits of [`w`](Self::w) and
-    /// [`f`](Self::f): the neighbour search evaluates two pairs at a time.
+    /// (W, F) at the four distances of `r`, lane by lane the bits of [`w`](Self::w) and
+    /// [`f`](Self::f): the neighbour search evaluates four pairs at a time.
     #[inline]
-    fn w_f_x2(&self, r: f64x2) -> (f64x2, f64x2) {
-        let [r0, r1] = r.to_array();
-        (f64x2::new([self.w(r0), self.w(r1)]), f64x2::new([self.f(r0), self.f(r1)]))
+    fn w_f_x4(&self, r: f64x4) -> (f64x4, f64x4) {
+        let r = r.to_array();
+        (f64x4::new(r.map(|r| self.w(r))), f64x4::new(r.map(|r| self.f(r))))
     }
 
     /// ∇_x W(|x|): the gradient at offset `x` from the kernel centre, zero at `x = 0`.
@@ -112,9 +112,9 @@ impl<const D: usize> Kernel<D> for CubicSpline<D> {
         if q < 2.0 { f } else { 0.0 }
     }
     #[inline]
-    fn w_f_x2(&self, r: f64x2) -> (f64x2, f64x2) {
-        // The operations of `w` and `f` in the same order, in two lanes.
-        let splat = f64x2::splat;
+    fn w_f_x4(&self, r: f64x4) -> (f64x4, f64x4) {
+        // The operations of `w` and `f` in the same order, in four lanes.
+        let splat = f64x4::splat;
         let (one, two, zero) = (splat(1.0), splat(2.0), splat(0.0));
         let q = r * splat(self.inv_h);
         let (inner_near, far) = (q.simd_lt(one), q.simd_lt(two));
@@ -207,10 +207,10 @@ mod tests {
     use super::*;
     use crate::Matrix;
 
-    /// The two-lane (W, F) has the bits of the scalar W and F, lane by lane, on both sides
+    /// The four-lane (W, F) has the bits of the scalar W and F, lane by lane, on both sides
     /// of the break points q = 1 and q = 2, at r = 0 and beyond the support.
     #[test]
-    fn two_lanes_have_the_scalar_bits() {
+    fn four_lanes_have_the_scalar_bits() {
         fn check<const D: usize, K: Kernel<D>>(k: &K) {
             let h = k.h();
             let mut rs: Vec<f64> = (0..=2500).map(|n| n as f64 * 1e-3 * h).collect();
@@ -218,12 +218,12 @@ mod tests {
                 let r = q * h;
                 rs.extend([r, r.next_up(), r.next_down(), r.next_up().next_up()]);
             }
-            for pair in rs.windows(2) {
-                let (w, f) = k.w_f_x2(f64x2::new([pair[0], pair[1]]));
+            for four in rs.windows(4) {
+                let (w, f) = k.w_f_x4(f64x4::new([four[0], four[1], four[2], four[3]]));
                 let (w, f) = (w.to_array(), f.to_array());
-                for l in 0..2 {
-                    assert_eq!(w[l].to_bits(), k.w(pair[l]).to_bits(), "W at r = {:e}", pair[l]);
-                    assert_eq!(f[l].to_bits(), k.f(pair[l]).to_bits(), "F at r = {:e}", pair[l]);
+                for l in 0..4 {
+                    assert_eq!(w[l].to_bits(), k.w(four[l]).to_bits(), "W at r = {:e}", four[l]);
+                    assert_eq!(f[l].to_bits(), k.f(four[l]).to_bits(), "F at r = {:e}", four[l]);
                 }
             }
         }

@@ -8,7 +8,7 @@
 
 use crate::par::{GRAIN, Par, for_each_mut, for_each_row_mut, for_each_row_mut_with};
 use rayon::prelude::*;
-use wide::f64x2;
+use wide::f64x4;
 
 use crate::{Kernel, Vector};
 
@@ -171,7 +171,7 @@ thread_local! {
 }
 
 /// Of a row of at most 64 candidates `r` of particle i, bit b set when candidate b lies
-/// inside r² < `r2` and `keep(i, j)`: r² two candidates at a time, summed over the
+/// inside r² < `r2` and `keep(i, j)`: r² four candidates at a time, summed over the
 /// components in the order of `norm_squared` (the same bits and decisions).
 #[inline]
 fn kept_mask<const D: usize>(
@@ -182,25 +182,25 @@ fn kept_mask<const D: usize>(
     keep: &impl Fn(usize, usize) -> bool,
 ) -> u64 {
     let xi = x[i];
-    let (r2v, xiv) = (f64x2::splat(r2), std::array::from_fn::<f64x2, D, _>(|c| f64x2::splat(xi[c])));
+    let (r2v, xiv) = (f64x4::splat(r2), std::array::from_fn::<f64x4, D, _>(|c| f64x4::splat(xi[c])));
     let mut m = 0u64;
-    let mut twos = r.chunks_exact(2);
-    for (b, two) in (&mut twos).enumerate() {
-        let (j0, j1) = (two[0] as usize, two[1] as usize);
-        let (a0, a1) = (&x[j0], &x[j1]);
-        let d = f64x2::new([a0[0], a1[0]]) - xiv[0];
+    let mut fours = r.chunks_exact(4);
+    for (b, four) in (&mut fours).enumerate() {
+        let a = [0, 1, 2, 3].map(|l| &x[four[l] as usize]);
+        let d = f64x4::new(a.map(|a| a[0])) - xiv[0];
         let mut d2 = d * d;
         for c in 1..D {
-            let d = f64x2::new([a0[c], a1[c]]) - xiv[c];
+            let d = f64x4::new(a.map(|a| a[c])) - xiv[c];
             d2 += d * d;
         }
         let near = u64::from(d2.simd_lt(r2v).to_bitmask());
-        let kept_by = u64::from(keep(i, j0)) | (u64::from(keep(i, j1)) << 1);
-        m |= (near & kept_by) << (2 * b);
+        let kept_by = (0..4).fold(0u64, |k, l| k | (u64::from(keep(i, four[l] as usize)) << l));
+        m |= (near & kept_by) << (4 * b);
     }
-    if let [j] = twos.remainder() {
-        let inside = (x[*j as usize] - xi).norm_squared() < r2 && keep(i, *j as usize);
-        m |= u64::from(inside) << (r.len() - 1);
+    let base = r.len() - fours.remainder().len();
+    for (l, &j) in fours.remainder().iter().enumerate() {
+        let inside = (x[j as usize] - xi).norm_squared() < r2 && keep(i, j as usize);
+        m |= u64::from(inside) << (base + l);
     }
     m
 }
@@ -217,8 +217,9 @@ fn count_long<const D: usize>(
 }
 
 /// The pairs of the candidates of `r` (at most 64) selected by the mask `m` into `dst`
-/// (`m.count_ones()` long), in order, two at a time (the kernel in two lanes, the same
-/// bits as one pair at a time), with the indices shifted by `shift`.
+/// (`m.count_ones()` long), in order, four at a time (the kernel in four lanes, the same
+/// bits as one pair at a time; a short last group repeats its last candidate in the
+/// lanes it does not fill), with the indices shifted by `shift`.
 #[inline]
 fn form_masked<const D: usize, K: Kernel<D>>(
     x: &[Vector<D>],
@@ -235,19 +236,27 @@ fn form_masked<const D: usize, K: Kernel<D>>(
         r[b]
     };
     let xi = x[i];
-    let mut twos = dst.chunks_exact_mut(2);
-    for two in &mut twos {
-        let (j0, j1) = (next(), next());
-        let r2 = f64x2::new([(x[j0 as usize] - xi).norm_squared(), (x[j1 as usize] - xi).norm_squared()]);
-        let (w, f) = kernel.w_f_x2(r2.sqrt());
+    let four_pairs = |js: [u32; 4], dst: &mut [Pair]| {
+        let r2 = f64x4::new(js.map(|j| (x[j as usize] - xi).norm_squared()));
+        let (w, f) = kernel.w_f_x4(r2.sqrt());
         let (w, f) = (w.to_array(), f.to_array());
-        two[0] = Pair { w: w[0], f: f[0], j: j0 + shift };
-        two[1] = Pair { w: w[1], f: f[1], j: j1 + shift };
+        for (l, p) in dst.iter_mut().enumerate() {
+            *p = Pair { w: w[l], f: f[l], j: js[l] + shift };
+        }
+    };
+    let mut fours = dst.chunks_exact_mut(4);
+    for four in &mut fours {
+        four_pairs([next(), next(), next(), next()], four);
     }
-    if let [last] = twos.into_remainder() {
-        let mut p = pair_geometry(x, i, next() as usize, kernel);
-        p.j += shift;
-        *last = p;
+    let rest = fours.into_remainder();
+    if let Some(last) = rest.len().checked_sub(1) {
+        let mut js = [0; 4];
+        for j in &mut js[..=last] {
+            *j = next();
+        }
+        let pad = js[last];
+        js[last + 1..].fill(pad);
+        four_pairs(js, rest);
     }
 }
 

@@ -19,7 +19,7 @@ use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cel
 use swarf_material::presets::Material;
 use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return_cached, radial_return_from};
 use swarf_ops::{DEFAULT_MIN_RCOND, rl_matrix};
-use wide::f64x2;
+use wide::f64x4;
 
 use crate::particles::{Particles, flags};
 
@@ -238,6 +238,12 @@ impl ExternalForces for NoForces {
     fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles) {
         state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
     }
+}
+
+/// The four lanes of `f` over `of` (four pairs or four neighbours' records).
+#[inline(always)]
+fn lanes<T>(of: &[&T; 4], f: impl Fn(&T) -> f64) -> f64x4 {
+    f64x4::new([f(of[0]), f(of[1]), f(of[2]), f(of[3])])
 }
 
 /// The rates of one particle, from the one pass over its neighbours.
@@ -676,10 +682,10 @@ impl Solid {
         let use_as = prm.artificial_stress > 0.0;
         let xh = &self.xh;
         let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Rates| {
-            // One loop over the row, two pairs at a time in the lanes of an f64x2: each lane
-            // computes exactly the scalar pair terms, and the sums then take the lanes in
-            // neighbour order, so the bits are those of one pair at a time. An odd last
-            // pair fills both lanes.
+            // One loop over the row, four pairs at a time in the lanes of an f64x4: each
+            // lane computes exactly the scalar pair terms, and the sums then take the lanes
+            // in neighbour order, so the bits are those of one pair at a time. A short last
+            // group repeats its last pair in the lanes it does not fill.
             let ti = &terms[i];
             let (xi, vi, rho_i) = (ti.x, ti.v, ti.rho);
             // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, by entry, in the lanes as well (each
@@ -691,30 +697,28 @@ impl Solid {
             let mut xsph = Vector2::zeros();
             let mut power = 0.0;
             let mut as_power = 0.0;
-            let splat = f64x2::splat;
+            let splat = f64x4::splat;
             let (ai, ri) = (ti.a.map(splat), ti.r.map(splat));
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
             let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c), splat(h), splat(eta2h2), splat(0.5));
             let (alpha, beta, zero) = (splat(-prm.av_alpha), splat(prm.av_beta), splat(0.0));
-            for two in row.chunks(2) {
-                let (p0, p1) = (&two[0], two.last().expect("chunks are not empty"));
-                let (j0, j1) = (p0.j(), p1.j());
-                let (k0, k1) = (&terms[j0], &terms[j1]);
-                let lane = |a: f64, b: f64| f64x2::new([a, b]);
-                let mut t = [0, 1, 2].map(|c| ai[c] + lane(k0.a[c], k1.a[c]));
-                let (v0, v1, x0, x1) = (k0.v, k1.v, k0.x, k1.x);
-                let (vx_, vy_) = (vix - lane(v0.x, v1.x), viy - lane(v0.y, v1.y));
-                let (rx, ry) = (lane(x0.x, x1.x) - xix, lane(x0.y, x1.y) - xiy);
-                let f = lane(p0.f, p1.f);
+            for four in row.chunks(4) {
+                let last = four.len() - 1;
+                let q: [&swarf_kernel::Pair; 4] = std::array::from_fn(|l| &four[l.min(last)]);
+                let k = q.map(|p| &terms[p.j()]);
+                let mut t = [0, 1, 2].map(|c| ai[c] + lanes(&k, |k| k.a[c]));
+                let (vx_, vy_) = (vix - lanes(&k, |k| k.v.x), viy - lanes(&k, |k| k.v.y));
+                let (rx, ry) = (lanes(&k, |k| k.x.x) - xix, lanes(&k, |k| k.x.y) - xiy);
+                let f = lanes(&q, |p| p.f);
                 let (gx, gy) = (rx * f, ry * f);
-                let vf = lane(k0.vol, k1.vol) * f;
+                let vf = lanes(&k, |k| k.vol) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
-                let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]].map(|r| r.map(f64x2::to_array));
-                let mj = lane(k0.m, k1.m);
+                let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]].map(|r| r.map(f64x4::to_array));
+                let mj = lanes(&k, |k| k.m);
                 let mut as_term = zero;
                 if use_as {
-                    let fn_ = lane(f_n(p0.w * inv_wdx), f_n(p1.w * inv_wdx));
-                    let r = [0, 1, 2].map(|c| fn_ * (ri[c] + lane(k0.r[c], k1.r[c])));
+                    let fn_ = lanes(&q, |p| f_n(p.w * inv_wdx));
+                    let r = [0, 1, 2].map(|c| fn_ * (ri[c] + lanes(&k, |k| k.r[c])));
                     for c in 0..3 {
                         t[c] += r[c];
                     }
@@ -725,9 +729,9 @@ impl Solid {
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
                 let vx = (-(vx_ * rx + vy_ * ry)).fast_min(zero);
                 let mu = h2 * vx / ((rx * rx + ry * ry) + eta2);
-                let cbar = half * (ci2 + lane(k0.c, k1.c));
-                let rbar = half * (rho_i2 + lane(k0.rho, k1.rho));
-                let sx = mj / rbar * lane(p0.w, p1.w);
+                let cbar = half * (ci2 + lanes(&k, |k| k.c));
+                let rbar = half * (rho_i2 + lanes(&k, |k| k.rho));
+                let sx = mj / rbar * lanes(&q, |p| p.w);
                 let (xx, xy) = ((vx_ * sx).to_array(), (vy_ * sx).to_array());
                 let pi = (alpha * cbar * mu + beta * mu * mu) / rbar;
                 t[0] -= pi;
@@ -735,7 +739,7 @@ impl Solid {
                 let (ax, ay) = ((t[0] * gx + t[2] * gy) * mj, (t[2] * gx + t[1] * gy) * mj);
                 let pw = half * mj * pi * (vx_ * gx + vy_ * gy);
                 let (ax, ay, pw, as_term) = (ax.to_array(), ay.to_array(), pw.to_array(), as_term.to_array());
-                for n in 0..two.len() {
+                for n in 0..four.len() {
                     acc.x += ax[n];
                     acc.y += ay[n];
                     power += pw[n];
