@@ -5,7 +5,9 @@
 //!   model, warmed up until the chip forms, then timed over 1000 steps on all threads, on
 //!   one thread, and with the reference model from the same state; memory per particle;
 //!   the projected wall time of the whole 2 mm cut; the time per phase and each phase's
-//!   two-thread speed-up.
+//!   two-thread speed-up; and what the machine gives a second core at all, as the
+//!   throughput of two independent one-thread copies of the same steps run at once over
+//!   one copy alone (`two_copies_speed_up`: the bound of any two-thread speed-up here).
 //! - `cutting_step_scaling`: the rate at 21, 41 and 81 particles over the height.
 //!
 //! `-- --quick` (or SWARF_BENCH_QUICK=1, as `cargo xtask bench --quick` sets) warms up less
@@ -25,24 +27,39 @@ fn main_case(n: usize, model: ModelName) -> Case {
     c
 }
 
-/// Times `steps` steps; returns particle-steps per second and the phase times spent.
-fn time_steps(solid: &mut Solid, contact: &mut swarf::tool::ToolContact, steps: usize) -> (f64, PhaseTimes) {
+/// The wall time and phase times of some steps, accumulated over blocks.
+#[derive(Default)]
+struct Timed {
+    steps: usize,
+    wall: f64,
+    phases: PhaseTimes,
+}
+
+impl Timed {
+    /// Particle-steps per second of `n` particles over all the blocks.
+    fn rate(&self, n: f64) -> f64 {
+        self.steps as f64 * n / self.wall
+    }
+}
+
+/// Times `steps` more steps into `acc`; returns this block's wall time [s].
+fn time_steps(solid: &mut Solid, contact: &mut swarf::tool::ToolContact, steps: usize, acc: &mut Timed) -> f64 {
     let before = solid.phase_times();
     let t = Instant::now();
     for _ in 0..steps {
         solid.step_with(contact).expect("a stable benchmark run");
     }
     let wall = t.elapsed().as_secs_f64();
-    let after = solid.phase_times();
-    let diff = PhaseTimes {
-        predict: after.predict - before.predict,
-        pairs: after.pairs - before.pairs,
-        contact: after.contact - before.contact,
-        thermal: after.thermal - before.thermal,
-        integrate: after.integrate - before.integrate,
-        diagnostics: after.diagnostics - before.diagnostics,
-    };
-    (steps as f64 * solid.p.len() as f64 / wall, diff)
+    let (after, p) = (solid.phase_times(), &mut acc.phases);
+    p.predict += after.predict - before.predict;
+    p.pairs += after.pairs - before.pairs;
+    p.contact += after.contact - before.contact;
+    p.thermal += after.thermal - before.thermal;
+    p.integrate += after.integrate - before.integrate;
+    p.diagnostics += after.diagnostics - before.diagnostics;
+    acc.steps += steps;
+    acc.wall += wall;
+    wall
 }
 
 /// Resident memory of this process [bytes], from /proc (0 where there is none).
@@ -78,14 +95,39 @@ fn main() {
     let rss = resident_bytes();
     let mut state = Writer::new();
     solid.save_state(&mut state);
-    let (rate, phases) = time_steps(&mut solid, &mut contact, steps);
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
-    let (rate_1, phases_1) = one.install(|| time_steps(&mut solid, &mut contact, steps));
     let (mut reference, mut ref_contact) = build(&main_case(41, ModelName::Reference));
-    let mut r = Reader::new("state", state.bytes()).expect("our own state");
-    reference.restore_state(&mut r).expect("the same case");
-    let (rate_ref, phases_ref) = time_steps(&mut reference, &mut ref_contact, steps);
+    reference.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
+    // The twin of the two-copy timing, from the same state.
+    let (mut twin, mut twin_contact) = build(&case);
+    twin.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
+    // The timings interleaved in blocks of 100 steps, so that a slow spell of the machine
+    // (a shared virtual machine's rate drifts by ±20 % over minutes) falls on all of them
+    // alike and the ratios stay fair.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+    let (mut all, mut single, mut refr, mut copy_a, mut copy_b) =
+        (Timed::default(), Timed::default(), Timed::default(), Timed::default(), Timed::default());
     let n = solid.p.len() as f64;
+    let block = 100;
+    let mut block_rates = Vec::new();
+    for _ in 0..steps / block {
+        let wall = time_steps(&mut solid, &mut contact, block, &mut all);
+        block_rates.push(block as f64 * n / wall);
+        one.install(|| time_steps(&mut solid, &mut contact, block, &mut single));
+        time_steps(&mut reference, &mut ref_contact, block, &mut refr);
+    }
+    // Two copies at once, one thread each, after the interleaved timings: the block after
+    // such a one ran about 10 % slower when it was interleaved, whatever came next.
+    let copy_pools = [0, 1].map(|_| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool"));
+    std::thread::scope(|sc| {
+        let (pa, pb) = (&copy_pools[0], &copy_pools[1]);
+        let (sa, ca, ta) = (&mut solid, &mut contact, &mut copy_a);
+        let a = sc.spawn(move || pa.install(|| time_steps(sa, ca, steps, ta)));
+        pb.install(|| time_steps(&mut twin, &mut twin_contact, steps, &mut copy_b));
+        a.join().expect("the first copy");
+    });
+    let (rate, rate_1, rate_ref) = (all.rate(n), single.rate(n), refr.rate(n));
+    let (phases, phases_1, phases_ref) = (all.phases, single.phases, refr.phases);
+    let (lo, hi) = block_rates.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
     let full_steps = case.cut.distance / case.tool.speed / solid.dt;
     let mut m = Map::new();
     m.insert("particles".into(), json!(n));
@@ -95,6 +137,9 @@ fn main() {
     m.insert("particle_steps_per_second".into(), json!(rate));
     m.insert("particle_steps_per_second_1_thread".into(), json!(rate_1));
     m.insert("speed_up".into(), json!(rate / rate_1));
+    m.insert("block_rate_min".into(), json!(lo));
+    m.insert("block_rate_max".into(), json!(hi));
+    m.insert("two_copies_speed_up".into(), json!((copy_a.rate(n) + copy_b.rate(n)) / rate_1));
     m.insert("reference_model_particle_steps_per_second".into(), json!(rate_ref));
     m.insert("enhanced_cost_over_reference".into(), json!(rate_ref / rate));
     m.insert("bytes_per_particle".into(), json!(rss / n));
@@ -119,7 +164,9 @@ fn main() {
         for _ in 0..steps / 2 {
             s.step_with(&mut c).expect("a stable warm-up");
         }
-        let (rate, _) = time_steps(&mut s, &mut c, steps / 2);
+        let mut t = Timed::default();
+        time_steps(&mut s, &mut c, steps / 2, &mut t);
+        let rate = t.rate(s.p.len() as f64);
         m.insert(format!("particle_steps_per_second_n{n}"), json!(rate));
         m.insert(format!("particles_n{n}"), json!(s.p.len()));
         rates.push(rate);
