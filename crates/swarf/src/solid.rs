@@ -659,7 +659,7 @@ impl Solid {
         // The usual exponent as a constant, so that its powers unroll (the same products).
         match n {
             4 => self.pair_pass_with(|w| powi(w, 4), store),
-            _ if n < 0 => self.pair_pass_with(|w| 1.0 / powi(w, n.unsigned_abs()), store),
+            _ if n < 0 => self.pair_pass_with(|w| f64x4::splat(1.0) / powi(w, n.unsigned_abs()), store),
             _ => self.pair_pass_with(|w| powi(w, n.unsigned_abs()), store),
         }
     }
@@ -667,10 +667,10 @@ impl Solid {
     /// The neighbour search, each row followed at once (while it and the neighbours' data
     /// are in cache) by the particle's rates: velocity gradient (with its Randles–Libersky
     /// matrix if corrected), continuity, Jaumann rate, XSPH, then the momentum equation.
-    /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx). With `store` the rows
+    /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx), four lanes at a time. With `store` the rows
     /// are kept in the neighbour list, otherwise each is formed in a buffer and dropped
     /// (the same pairs and bits). Returns whether the candidates were rebuilt.
-    fn pair_pass_with(&mut self, f_n: impl Fn(f64) -> f64 + Sync, store: bool) -> bool {
+    fn pair_pass_with(&mut self, f_n: impl Fn(f64x4) -> f64x4 + Sync, store: bool) -> bool {
         let (vol, p, terms) = (&self.vol, &self.p, &self.terms);
         let half_dt = 0.5 * self.dt;
         let g = self.material.elastic.shear_modulus();
@@ -709,7 +709,7 @@ impl Solid {
                 let mut t = [0, 1, 2].map(|c| ai[c] + lanes(&k, |k| k.a[c]));
                 let (vx_, vy_) = (vix - lanes(&k, |k| k.v.x), viy - lanes(&k, |k| k.v.y));
                 let (rx, ry) = (lanes(&k, |k| k.x.x) - xix, lanes(&k, |k| k.x.y) - xiy);
-                let f = lanes(&q, |p| p.f);
+                let (w, f) = (lanes(&q, |p| p.w), lanes(&q, |p| p.f));
                 let (gx, gy) = (rx * f, ry * f);
                 let vf = lanes(&k, |k| k.vol) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
@@ -717,7 +717,7 @@ impl Solid {
                 let mj = lanes(&k, |k| k.m);
                 let mut as_term = zero;
                 if use_as {
-                    let fn_ = lanes(&q, |p| f_n(p.w * inv_wdx));
+                    let fn_ = f_n(w * splat(inv_wdx));
                     let r = [0, 1, 2].map(|c| fn_ * (ri[c] + lanes(&k, |k| k.r[c])));
                     for c in 0..3 {
                         t[c] += r[c];
@@ -731,7 +731,7 @@ impl Solid {
                 let mu = h2 * vx / ((rx * rx + ry * ry) + eta2);
                 let cbar = half * (ci2 + lanes(&k, |k| k.c));
                 let rbar = half * (rho_i2 + lanes(&k, |k| k.rho));
-                let sx = mj / rbar * lanes(&q, |p| p.w);
+                let sx = mj / rbar * w;
                 let (xx, xy) = ((vx_ * sx).to_array(), (vy_ * sx).to_array());
                 let pi = (alpha * cbar * mu + beta * mu * mu) / rbar;
                 t[0] -= pi;
@@ -986,10 +986,11 @@ impl Bounds {
 }
 
 /// x to the power n by binary powering: the products of the library's f64::powi in the
-/// same order (so the same bits), inlined where powi is a call.
+/// same order (so the same bits), inlined where powi is a call; on an `f64x4`, the same
+/// products lane by lane.
 #[inline(always)]
-fn powi(mut x: f64, mut n: u32) -> f64 {
-    let mut r = 1.0;
+fn powi<T: Copy + std::ops::MulAssign + From<f64>>(mut x: T, mut n: u32) -> T {
+    let mut r = T::from(1.0);
     loop {
         if n & 1 == 1 {
             r *= x;
@@ -1029,10 +1030,13 @@ mod tests {
 
     #[test]
     fn powi_matches_the_library() {
-        for x in [0.0, 0.37, 1.0, 1.9, 1e-3, 123.4] {
+        for x in [0.0f64, 0.37, 1.0, 1.9, 1e-3, 123.4] {
             for n in 0..9 {
                 let (xb, nb) = (std::hint::black_box(x), std::hint::black_box(n as i32));
                 assert_eq!(powi(x, n).to_bits(), xb.powi(nb).to_bits(), "{x}^{n}");
+                // The lanes of the pair pass: the scalar's bits in each.
+                let lanes = powi(f64x4::new([x, 0.5 * x, x, 2.0 * x]), n).to_array();
+                assert_eq!(lanes.map(f64::to_bits), [x, 0.5 * x, x, 2.0 * x].map(|y| powi(y, n).to_bits()));
             }
         }
     }
