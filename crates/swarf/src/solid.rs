@@ -261,21 +261,15 @@ struct Rates {
 
 /// What the pair pass reads of a neighbour at the half step, in one record (112 bytes, a
 /// gather of two cache lines instead of one line from each of six arrays): the terms of
-/// the momentum equation, formed by the predictor, and copies of the half-step state.
+/// the momentum equation, formed by the predictor, and copies of the half-step state. The
+/// first twelve values are three rows of four, which the pair pass loads whole, four
+/// neighbours at a time, and transposes into its lanes.
 #[derive(Clone, Copy, Debug, Default)]
 struct StressTerms {
-    /// σ/ρ² as (xx, yy, xy) [m⁵ kg⁻¹ s⁻²].
-    a: [f64; 3],
-    /// Artificial stress R as (xx, yy, xy), also over ρ².
-    r: [f64; 3],
-    /// Sound speed sqrt(K/ρ) [m s⁻¹].
-    c: f64,
-    /// Position [m].
-    x: Vector2<f64>,
-    /// Velocity [m s⁻¹].
-    v: Vector2<f64>,
-    /// Density [kg m⁻³].
-    rho: f64,
+    /// [a_xx, a_yy, a_xy, R_xx], [R_yy, R_xy, c, ρ], [x, y, v_x, v_y]: a = σ/ρ² and the
+    /// artificial stress R over ρ² [m⁵ kg⁻¹ s⁻²], the sound speed c = sqrt(K/ρ) [m s⁻¹],
+    /// the density ρ [kg m⁻³], the position [m] and the velocity [m s⁻¹].
+    rows: [[f64; 4]; 3],
     /// Volume m/ρ [m²].
     vol: f64,
     /// Mass [kg].
@@ -301,16 +295,36 @@ impl StressTerms {
         let pressure = el.pressure(rho);
         let inv_r2 = 1.0 / (rho * rho);
         let sig = [s.xx - pressure, s.yy - pressure, s.xy];
-        Self {
-            a: [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2],
-            r: artificial_stress(sig, eps_a * inv_r2),
-            c: (el.bulk_modulus() / rho).sqrt(),
-            x,
-            v,
-            rho,
-            vol,
-            m,
-        }
+        let a = [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2];
+        let r = artificial_stress(sig, eps_a * inv_r2);
+        let c = (el.bulk_modulus() / rho).sqrt();
+        Self { rows: [[a[0], a[1], a[2], r[0]], [r[1], r[2], c, rho], [x.x, x.y, v.x, v.y]], vol, m }
+    }
+    /// σ/ρ² as (xx, yy, xy).
+    fn a(&self) -> [f64; 3] {
+        let r = &self.rows;
+        [r[0][0], r[0][1], r[0][2]]
+    }
+    /// R/ρ² as (xx, yy, xy).
+    fn r(&self) -> [f64; 3] {
+        let r = &self.rows;
+        [r[0][3], r[1][0], r[1][1]]
+    }
+    /// The sound speed.
+    fn c(&self) -> f64 {
+        self.rows[1][2]
+    }
+    /// The density.
+    fn rho(&self) -> f64 {
+        self.rows[1][3]
+    }
+    /// The position.
+    fn x(&self) -> Vector2<f64> {
+        Vector2::new(self.rows[2][0], self.rows[2][1])
+    }
+    /// The velocity.
+    fn v(&self) -> Vector2<f64> {
+        Vector2::new(self.rows[2][2], self.rows[2][3])
     }
 }
 
@@ -687,7 +701,7 @@ impl Solid {
             // in neighbour order, so the bits are those of one pair at a time. A short last
             // group repeats its last pair in the lanes it does not fill.
             let ti = &terms[i];
-            let (xi, vi, rho_i) = (ti.x, ti.v, ti.rho);
+            let (xi, vi, rho_i) = (ti.x(), ti.v(), ti.rho());
             // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, by entry, in the lanes as well (each
             // product of the outer product added to its own sum, negated as for XSPH).
             let mut lg = [[0.0f64; 2]; 2];
@@ -698,17 +712,20 @@ impl Solid {
             let mut power = 0.0;
             let mut as_power = 0.0;
             let splat = f64x4::splat;
-            let (ai, ri) = (ti.a.map(splat), ti.r.map(splat));
+            let (ai, ri) = (ti.a().map(splat), ti.r().map(splat));
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
-            let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c), splat(h), splat(eta2h2), splat(0.5));
+            let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c()), splat(h), splat(eta2h2), splat(0.5));
             let (alpha, beta, zero) = (splat(-prm.av_alpha), splat(prm.av_beta), splat(0.0));
             for four in row.chunks(4) {
                 let last = four.len() - 1;
                 let q: [&swarf_kernel::Pair; 4] = std::array::from_fn(|l| &four[l.min(last)]);
                 let k = q.map(|p| &terms[p.j()]);
-                let mut t = [0, 1, 2].map(|c| ai[c] + lanes(&k, |k| k.a[c]));
-                let (vx_, vy_) = (vix - lanes(&k, |k| k.v.x), viy - lanes(&k, |k| k.v.y));
-                let (rx, ry) = (lanes(&k, |k| k.x.x) - xix, lanes(&k, |k| k.x.y) - xiy);
+                // The records' rows, transposed: lane l of field c is neighbour l's value.
+                let [t0, t1, t2] = [0, 1, 2].map(|row| f64x4::transpose(k.map(|k| f64x4::new(k.rows[row]))));
+                let (aj, rj, cj, rho_j) = ([t0[0], t0[1], t0[2]], [t0[3], t1[0], t1[1]], t1[2], t1[3]);
+                let mut t = [0, 1, 2].map(|c| ai[c] + aj[c]);
+                let (vx_, vy_) = (vix - t2[2], viy - t2[3]);
+                let (rx, ry) = (t2[0] - xix, t2[1] - xiy);
                 let (w, f) = (lanes(&q, |p| p.w), lanes(&q, |p| p.f));
                 let (gx, gy) = (rx * f, ry * f);
                 let vf = lanes(&k, |k| k.vol) * f;
@@ -718,7 +735,7 @@ impl Solid {
                 let mut as_term = zero;
                 if use_as {
                     let fn_ = f_n(w * splat(inv_wdx));
-                    let r = [0, 1, 2].map(|c| fn_ * (ri[c] + lanes(&k, |k| k.r[c])));
+                    let r = [0, 1, 2].map(|c| fn_ * (ri[c] + rj[c]));
                     for c in 0..3 {
                         t[c] += r[c];
                     }
@@ -729,8 +746,8 @@ impl Solid {
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
                 let vx = (-(vx_ * rx + vy_ * ry)).fast_min(zero);
                 let mu = h2 * vx / ((rx * rx + ry * ry) + eta2);
-                let cbar = half * (ci2 + lanes(&k, |k| k.c));
-                let rbar = half * (rho_i2 + lanes(&k, |k| k.rho));
+                let cbar = half * (ci2 + cj);
+                let rbar = half * (rho_i2 + rho_j);
                 let sx = mj / rbar * w;
                 let (xx, xy) = ((vx_ * sx).to_array(), (vy_ * sx).to_array());
                 let pi = (alpha * cbar * mu + beta * mu * mu) / rbar;
@@ -1108,12 +1125,13 @@ mod tests {
             for pr in nl.neighbours(i) {
                 let j = pr.j();
                 let kj = &kin[j];
-                let mut t = [ki.a[0] + kj.a[0], ki.a[1] + kj.a[1], ki.a[2] + kj.a[2]];
+                let (ka, ja, kr, jr) = (ki.a(), kj.a(), ki.r(), kj.r());
+                let mut t = [ka[0] + ja[0], ka[1] + ja[1], ka[2] + ja[2]];
                 let vij = vi - vh[j];
                 let rji = x[j] - xi;
                 let gw = rji * pr.f;
                 let fn_ = powi(pr.w * inv_wdx, 4);
-                let r = [fn_ * (ki.r[0] + kj.r[0]), fn_ * (ki.r[1] + kj.r[1]), fn_ * (ki.r[2] + kj.r[2])];
+                let r = [fn_ * (kr[0] + jr[0]), fn_ * (kr[1] + jr[1]), fn_ * (kr[2] + jr[2])];
                 for c in 0..3 {
                     t[c] += r[c];
                 }
@@ -1121,7 +1139,7 @@ mod tests {
                 as_power += 0.5 * p.mass[j] * vij.dot(&f);
                 let vx = (-vij.dot(&rji)).min(0.0);
                 let mu = h * vx / (rji.norm_squared() + eta2h2);
-                let cbar = 0.5 * (ki.c + kj.c);
+                let cbar = 0.5 * (ki.c() + kj.c());
                 let rbar = 0.5 * (rho_i + rhoh[j]);
                 let pi = (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rbar;
                 t[0] -= pi;
