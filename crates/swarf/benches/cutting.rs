@@ -101,7 +101,7 @@ fn main() {
     let (mut twin, mut twin_contact) = build(&case);
     twin.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
     // The timings interleaved in blocks of 100 steps, so that a slow spell of the machine
-    // (a shared virtual machine's rate drifts by ±20 % over minutes) falls on all of them
+    // (a shared virtual machine's speed drifts by tens of percent over minutes) falls on all of them
     // alike and the ratios stay fair.
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
     let (mut all, mut single, mut refr, mut copy_a, mut copy_b) =
