@@ -101,9 +101,10 @@ fn main() {
     let (mut twin, mut twin_contact) = build(&case);
     twin.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
     // The timings interleaved in blocks of 100 steps, so that a slow spell of the machine
-    // (a shared virtual machine's speed drifts by tens of percent over minutes) falls on all of them
-    // alike and the ratios stay fair.
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+    // (a shared virtual machine's speed drifts by tens of percent over minutes) falls on
+    // all of them alike and the ratios stay fair.
+    let one_thread = || rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+    let one = one_thread();
     let (mut all, mut single, mut refr, mut copy_a, mut copy_b) =
         (Timed::default(), Timed::default(), Timed::default(), Timed::default(), Timed::default());
     let n = solid.p.len() as f64;
@@ -117,7 +118,7 @@ fn main() {
     }
     // Two copies at once, one thread each, after the interleaved timings: the block after
     // such a one ran about 10 % slower when it was interleaved, whatever came next.
-    let copy_pools = [0, 1].map(|_| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool"));
+    let copy_pools = [one_thread(), one_thread()];
     std::thread::scope(|sc| {
         let (pa, pb) = (&copy_pools[0], &copy_pools[1]);
         let (sa, ca, ta) = (&mut solid, &mut contact, &mut copy_a);

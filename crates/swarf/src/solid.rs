@@ -681,9 +681,9 @@ impl Solid {
     /// The neighbour search, each row followed at once (while it and the neighbours' data
     /// are in cache) by the particle's rates: velocity gradient (with its Randles–Libersky
     /// matrix if corrected), continuity, Jaumann rate, XSPH, then the momentum equation.
-    /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx), four lanes at a time. With `store` the rows
-    /// are kept in the neighbour list, otherwise each is formed in a buffer and dropped
-    /// (the same pairs and bits). Returns whether the candidates were rebuilt.
+    /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx), four lanes at a time.
+    /// With `store` the rows are kept in the neighbour list, otherwise each is formed in a
+    /// buffer and dropped (the same pairs and bits). Returns whether the candidates were rebuilt.
     fn pair_pass_with(&mut self, f_n: impl Fn(f64x4) -> f64x4 + Sync, store: bool) -> bool {
         let (vol, p, terms) = (&self.vol, &self.p, &self.terms);
         let half_dt = 0.5 * self.dt;
