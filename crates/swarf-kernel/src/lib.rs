@@ -35,7 +35,9 @@ mod par;
 pub use kernel::{CubicSpline, Kernel, WendlandC2};
 pub use nalgebra;
 pub use neighbours::{NeighbourList, NeighbourSearch, Pair, brute_force_neighbours, cell_sort_permutation};
-pub use par::{Par, fixed_sum, fixed_sum_mut, for_each_mut, for_each_row_mut, for_each_row_mut_with};
+pub use par::{
+    Par, TASK_LEN, fixed_sum, fixed_sum_mut, for_each_mut, for_each_row_mut, for_each_row_mut_with, in_pool,
+};
 
 /// A point (or vector) in `D` dimensions.
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;

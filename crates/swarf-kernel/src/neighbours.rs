@@ -6,7 +6,7 @@
 //! is then a pure function of the positions, whether it was rebuilt this step or filtered
 //! from a list built earlier with a skin, and whatever the number of threads.
 
-use crate::par::{GRAIN, Par, for_each_mut, for_each_row_mut, for_each_row_mut_with};
+use crate::par::{GRAIN, Par, TASK_LEN, for_each_mut, for_each_row_mut, for_each_row_mut_with};
 use rayon::prelude::*;
 use wide::f64x4;
 
@@ -576,6 +576,7 @@ impl<const D: usize> NeighbourSearch<D> {
             Par::Rayon => items
                 .par_iter_mut()
                 .with_min_len(GRAIN)
+                .with_max_len(TASK_LEN)
                 .enumerate()
                 .for_each_init(empty, |buf, (i, item)| one(buf, i, item)),
         }

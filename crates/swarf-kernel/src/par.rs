@@ -18,6 +18,23 @@ pub enum Par {
 /// Rows handed to one task at the least; below this the work runs sequentially.
 pub(crate) const GRAIN: usize = 512;
 
+/// Items handed to one task at the most, for `with_max_len` on a parallel loop over
+/// particles. Left to itself, rayon cuts a loop into about two pieces a thread and splits
+/// a piece again only when another thread steals it, so a thread that finishes early may
+/// wait for the other's last quarter of the particles (the plastic ones cost several times
+/// an elastic one). Pieces of at most this many leave it at most one piece to wait for.
+pub const TASK_LEN: usize = 1024;
+
+/// Runs `f` on a worker thread of rayon's current pool and returns what it returns (at
+/// once, on the calling thread, when that is a worker already). A time loop that calls
+/// parallel loops step after step should run this way: a parallel loop called from
+/// outside the pool hands its work to the pool and sleeps until a worker wakes it, at
+/// every call, where a loop called from a worker shares the work with the others and
+/// takes part in it.
+pub fn in_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| f())
+}
+
 /// Calls `f(i, row_i)` for every row `i` of a compressed-row array: row `i` is
 /// `data[offsets[i]..offsets[i + 1]]`. With [`Par::Rayon`] the rows are split recursively
 /// between tasks; each call sees only its own row, so no locks or atomics are needed.
@@ -86,7 +103,9 @@ where
 {
     match par {
         Par::Seq => out.iter_mut().enumerate().for_each(|(i, o)| f(i, o)),
-        Par::Rayon => out.par_iter_mut().with_min_len(GRAIN).enumerate().for_each(|(i, o)| f(i, o)),
+        Par::Rayon => {
+            out.par_iter_mut().with_min_len(GRAIN).with_max_len(TASK_LEN).enumerate().for_each(|(i, o)| f(i, o))
+        }
     }
 }
 
@@ -144,6 +163,19 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn in_pool_runs_on_a_worker_and_returns_its_value() {
+        // From outside the pool: on one of its workers.
+        assert_eq!(rayon::current_thread_index(), None);
+        let (index, sum) = in_pool(|| (rayon::current_thread_index(), fixed_sum(10_000, Par::Rayon, |i| [i as f64])));
+        assert!(index.is_some_and(|k| k < rayon::current_num_threads()), "ran on {index:?}");
+        assert_eq!(sum, [49_995_000.0]);
+        // From a worker: in place.
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
+        let (outer, inner) = pool.install(|| (rayon::current_thread_index(), in_pool(rayon::current_thread_index)));
+        assert_eq!(outer, inner);
+    }
 
     #[test]
     fn fixed_sum_mut_has_the_bits_of_fixed_sum_and_writes_every_element() {

@@ -46,9 +46,12 @@ impl Timed {
 fn time_steps(solid: &mut Solid, contact: &mut swarf::tool::ToolContact, steps: usize, acc: &mut Timed) -> f64 {
     let before = solid.phase_times();
     let t = Instant::now();
-    for _ in 0..steps {
-        solid.step_with(contact).expect("a stable benchmark run");
-    }
+    // On a worker of the current pool, as `swarf run` steps.
+    swarf_kernel::in_pool(|| {
+        for _ in 0..steps {
+            solid.step_with(contact).expect("a stable benchmark run");
+        }
+    });
     let wall = t.elapsed().as_secs_f64();
     let (after, p) = (solid.phase_times(), &mut acc.phases);
     p.predict += after.predict - before.predict;

@@ -359,7 +359,7 @@ impl Driver {
 }
 
 /// Runs `case`, writing into `out`; `progress(solver, fraction)` is called now and then.
-pub fn run(case: &Case, out: &Path, progress: impl FnMut(&Solid, f64)) -> Result<Summary, RunError> {
+pub fn run(case: &Case, out: &Path, progress: impl FnMut(&Solid, f64) + Send) -> Result<Summary, RunError> {
     run_with(case, out, &RunOptions { checkpoint_every: None, ..RunOptions::default() }, progress)
 }
 
@@ -368,7 +368,7 @@ pub fn run_with(
     case: &Case,
     out: &Path,
     opts: &RunOptions,
-    progress: impl FnMut(&Solid, f64),
+    progress: impl FnMut(&Solid, f64) + Send,
 ) -> Result<Summary, RunError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
     let case_path = out.join("case.toml");
@@ -394,7 +394,11 @@ pub fn run_with(
 /// Continues the run in `out` from its checkpoint, appending to its outputs; the case is
 /// the `case.toml` the run wrote. The result is the same, bit for bit, as a run that was
 /// never interrupted.
-pub fn resume(out: &Path, opts: &RunOptions, progress: impl FnMut(&Solid, f64)) -> Result<(Case, Summary), RunError> {
+pub fn resume(
+    out: &Path,
+    opts: &RunOptions,
+    progress: impl FnMut(&Solid, f64) + Send,
+) -> Result<(Case, Summary), RunError> {
     let case_path = out.join("case.toml");
     let text = std::fs::read_to_string(&case_path).map_err(io(&case_path))?;
     let case = Case::parse(&case_path.display().to_string(), &text, &[]).map_err(RunError::Case)?;
@@ -454,6 +458,24 @@ fn write_checkpoint(
 /// The time loop from the state given to the end of the cut, then the summary.
 #[allow(clippy::too_many_arguments)]
 fn drive(
+    case: &Case,
+    text: &str,
+    out: &Path,
+    opts: &RunOptions,
+    solid: Solid,
+    contact: ToolContact,
+    d: Driver,
+    series: VtuSeries,
+    forces: std::fs::File,
+    progress: impl FnMut(&Solid, f64) + Send,
+) -> Result<Summary, RunError> {
+    // The time loop on a worker of the pool: its parallel loops then start without handing
+    // their work over and waking this thread at the end of each (the same bits).
+    swarf_kernel::in_pool(move || drive_in_pool(case, text, out, opts, solid, contact, d, series, forces, progress))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn drive_in_pool(
     case: &Case,
     text: &str,
     out: &Path,

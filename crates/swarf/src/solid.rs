@@ -15,7 +15,9 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, cell_sort_permutation, fixed_sum};
+use swarf_kernel::{
+    CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, TASK_LEN, cell_sort_permutation, fixed_sum,
+};
 use swarf_material::presets::Material;
 use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return_cached, radial_return_from};
 use swarf_ops::{DEFAULT_MIN_RCOND, rl_matrix};
@@ -623,6 +625,7 @@ impl Solid {
         (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.vol[..], &mut self.terms[..])
             .into_par_iter()
             .enumerate()
+            .with_max_len(TASK_LEN)
             .for_each(|(i, (xh, vh, rh, vol, terms))| {
                 let r = &rates[i];
                 if p.flags[i] & flags::CLAMPED != 0 {
@@ -825,6 +828,7 @@ impl Solid {
             .into_par_iter()
             .enumerate()
             .with_min_len(256)
+            .with_max_len(TASK_LEN)
             .for_each(|(i, (x, v, rho, s, eps, rate, temp, q, power, failed, cache))| {
                 let d = &rates_of[i];
                 *x += d.dx * dt;
