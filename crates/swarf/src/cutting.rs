@@ -359,6 +359,7 @@ impl Driver {
 }
 
 /// Runs `case`, writing into `out`; `progress(solver, fraction)` is called now and then.
+/// The time loop runs on a worker of rayon's current pool (see [`swarf_kernel::in_pool`]).
 pub fn run(case: &Case, out: &Path, progress: impl FnMut(&Solid, f64) + Send) -> Result<Summary, RunError> {
     run_with(case, out, &RunOptions { checkpoint_every: None, ..RunOptions::default() }, progress)
 }
