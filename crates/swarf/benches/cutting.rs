@@ -98,11 +98,15 @@ fn main() {
     let rss = resident_bytes();
     let mut state = Writer::new();
     solid.save_state(&mut state);
-    let (mut reference, mut ref_contact) = build(&main_case(41, ModelName::Reference));
-    reference.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
-    // The twin of the two-copy timing, from the same state.
-    let (mut twin, mut twin_contact) = build(&case);
-    twin.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
+    // A solver of `c` (the main case with either model) at the saved state.
+    let restored = |c: &Case| {
+        let (mut s, contact) = build(c);
+        s.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
+        (s, contact)
+    };
+    let (mut reference, mut ref_contact) = restored(&main_case(41, ModelName::Reference));
+    // The twin of the two-copy timing.
+    let (mut twin, mut twin_contact) = restored(&case);
     // The timings interleaved in blocks of 100 steps, so that a slow spell of the machine
     // (a shared virtual machine's speed drifts by tens of percent over minutes) falls on
     // all of them alike and the ratios stay fair.
