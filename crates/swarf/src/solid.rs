@@ -700,20 +700,20 @@ impl Solid {
         let xh = &self.xh;
         let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Rates| {
             // One loop over the row, four pairs at a time in the lanes of an f64x4: each
-            // lane computes exactly the scalar pair terms, and the sums then take the lanes
-            // in neighbour order, so the bits are those of one pair at a time. A short last
-            // group repeats its last pair in the lanes it does not fill.
+            // lane computes exactly the scalar pair terms. Each sum has four partial sums,
+            // one a lane (pairs 0, 4, 8, … in lane 0), added as (s0 + s1) + (s2 + s3) at the
+            // end of the row: an order fixed by the row alone, on any number of threads. A
+            // short last group repeats its last pair in the lanes it does not fill, and
+            // those lanes add zero.
             let ti = &terms[i];
             let (xi, vi, rho_i) = (ti.x(), ti.v(), ti.rho());
-            // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij, by entry, in the lanes as well (each
-            // product of the outer product added to its own sum, negated as for XSPH).
-            let mut lg = [[0.0f64; 2]; 2];
-            let mut acc = Vector2::zeros();
-            // XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij (v_j − v_i is the negated v_ij, exactly,
-            // so the terms are subtracted), and the momentum equation.
-            let mut xsph = Vector2::zeros();
-            let mut power = 0.0;
-            let mut as_power = 0.0;
+            // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij by entry (each product of the outer
+            // product added to its own sum, negated as for XSPH).
+            let mut lgv = [[f64x4::splat(0.0); 2]; 2];
+            // The momentum equation (a_x, a_y, the viscous and the artificial-stress power),
+            // and XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij (v_j − v_i is the negated v_ij,
+            // exactly, so the terms are subtracted).
+            let [mut accx, mut accy, mut pwv, mut asv, mut xsx, mut xsy] = [f64x4::splat(0.0); 6];
             let splat = f64x4::splat;
             let (ai, ri) = (ti.a().map(splat), ti.r().map(splat));
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
@@ -733,7 +733,8 @@ impl Solid {
                 let (gx, gy) = (rx * f, ry * f);
                 let vf = lanes(&k, |k| k.vol) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
-                let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]].map(|r| r.map(f64x4::to_array));
+                let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat(four.len() as f64));
+                let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
                 let mj = lanes(&k, |k| k.m);
                 let mut as_term = zero;
                 if use_as {
@@ -752,27 +753,32 @@ impl Solid {
                 let cbar = half * (ci2 + cj);
                 let rbar = half * (rho_i2 + rho_j);
                 let sx = mj / rbar * w;
-                let (xx, xy) = ((vx_ * sx).to_array(), (vy_ * sx).to_array());
+                let (xx, xy) = (vx_ * sx, vy_ * sx);
                 let pi = (alpha * cbar * mu + beta * mu * mu) / rbar;
                 t[0] -= pi;
                 t[1] -= pi;
                 let (ax, ay) = ((t[0] * gx + t[2] * gy) * mj, (t[2] * gx + t[1] * gy) * mj);
                 let pw = half * mj * pi * (vx_ * gx + vy_ * gy);
-                let (ax, ay, pw, as_term) = (ax.to_array(), ay.to_array(), pw.to_array(), as_term.to_array());
-                for n in 0..four.len() {
-                    acc.x += ax[n];
-                    acc.y += ay[n];
-                    power += pw[n];
-                    as_power += as_term[n];
-                    xsph.x -= xx[n];
-                    xsph.y -= xy[n];
-                    for a in 0..2 {
-                        for b in 0..2 {
-                            lg[a][b] -= lv[a][b][n];
-                        }
+                accx += live.bitselect(ax, zero);
+                accy += live.bitselect(ay, zero);
+                pwv += live.bitselect(pw, zero);
+                asv += live.bitselect(as_term, zero);
+                xsx -= live.bitselect(xx, zero);
+                xsy -= live.bitselect(xy, zero);
+                for a in 0..2 {
+                    for b in 0..2 {
+                        lgv[a][b] -= live.bitselect(lv[a][b], zero);
                     }
                 }
             }
+            let hs = |v: f64x4| {
+                let [s0, s1, s2, s3] = v.to_array();
+                (s0 + s1) + (s2 + s3)
+            };
+            let acc = Vector2::new(hs(accx), hs(accy));
+            let xsph = Vector2::new(hs(xsx), hs(xsy));
+            let (power, as_power) = (hs(pwv), hs(asv));
+            let lg = lgv.map(|r| r.map(hs));
             let mut l = nalgebra::Matrix2::new(lg[0][0], lg[0][1], lg[1][0], lg[1][1]);
             if corrected {
                 l *= rl_matrix(xh, vol, i, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
@@ -1101,7 +1107,7 @@ mod tests {
     /// for a few steps, so that stresses, artificial stress and approaching and receding
     /// pairs all occur.
     #[test]
-    fn momentum_pass_has_the_bits_of_the_pair_by_pair_sum() {
+    fn momentum_pass_has_the_bits_of_the_pair_by_pair_sum_in_four_parts() {
         let mat = swarf_material::presets::ti6al4v();
         let dx = 7.5e-6;
         let (nx, ny) = (15, 12);
@@ -1125,8 +1131,11 @@ mod tests {
         for i in 0..p.len() {
             let ki = &kin[i];
             let (xi, vi, rho_i) = (x[i], vh[i], rhoh[i]);
-            let (mut acc, mut power, mut as_power) = (Vector2::zeros(), 0.0, 0.0);
-            for pr in nl.neighbours(i) {
+            // Pair n of the row goes into partial sum n mod 4; the four are added as
+            // (s0 + s1) + (s2 + s3), the order of the pass's lanes.
+            let (mut acc, mut power, mut as_power) = ([Vector2::zeros(); 4], [0.0; 4], [0.0; 4]);
+            for (n, pr) in nl.neighbours(i).iter().enumerate() {
+                let n = n % 4;
                 let j = pr.j();
                 let kj = &kin[j];
                 let (ka, ja, kr, jr) = (ki.a(), kj.a(), ki.r(), kj.r());
@@ -1140,7 +1149,7 @@ mod tests {
                     t[c] += r[c];
                 }
                 let f = Vector2::new(r[0] * gw.x + r[2] * gw.y, r[2] * gw.x + r[1] * gw.y);
-                as_power += 0.5 * p.mass[j] * vij.dot(&f);
+                as_power[n] += 0.5 * p.mass[j] * vij.dot(&f);
                 let vx = (-vij.dot(&rji)).min(0.0);
                 let mu = h * vx / (rji.norm_squared() + eta2h2);
                 let cbar = 0.5 * (ki.c() + kj.c());
@@ -1149,11 +1158,16 @@ mod tests {
                 t[0] -= pi;
                 t[1] -= pi;
                 let mj = p.mass[j];
-                acc += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
-                power += 0.5 * mj * pi * vij.dot(&gw);
+                acc[n] += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
+                power[n] += 0.5 * mj * pi * vij.dot(&gw);
                 viscous_pairs += usize::from(pi != 0.0);
                 stressed_pairs += usize::from(r.iter().any(|&c| c != 0.0));
             }
+            let (acc, power, as_power) = (
+                (acc[0] + acc[1]) + (acc[2] + acc[3]),
+                (power[0] + power[1]) + (power[2] + power[3]),
+                (as_power[0] + as_power[1]) + (as_power[2] + as_power[3]),
+            );
             let dv = acc + p.f_ext[i] / p.mass[i];
             let m = &s.rates[i];
             assert_eq!([m.dv.x, m.dv.y].map(f64::to_bits), [dv.x, dv.y].map(f64::to_bits), "dv of particle {i}");
