@@ -1102,8 +1102,9 @@ mod tests {
         assert!(inside > 10);
     }
 
-    /// The momentum pass (two pairs per lane operation) against the momentum equation of
-    /// `mechanics.md` summed one pair at a time, to the bit: a block sheared and squeezed
+    /// The momentum pass (four pairs per lane operation) against the momentum equation of
+    /// `mechanics.md` evaluated one pair at a time and summed in the pass's four parts, to
+    /// the bit: a block sheared and squeezed
     /// for a few steps, so that stresses, artificial stress and approaching and receding
     /// pairs all occur.
     #[test]
