@@ -1104,9 +1104,8 @@ mod tests {
 
     /// The momentum pass (four pairs per lane operation) against the momentum equation of
     /// `mechanics.md` evaluated one pair at a time and summed in the pass's four parts, to
-    /// the bit: a block sheared and squeezed
-    /// for a few steps, so that stresses, artificial stress and approaching and receding
-    /// pairs all occur.
+    /// the bit: a block sheared and squeezed for a few steps, so that stresses, artificial
+    /// stress and approaching and receding pairs all occur.
     #[test]
     fn momentum_pass_has_the_bits_of_the_pair_by_pair_sum_in_four_parts() {
         let mat = swarf_material::presets::ti6al4v();
