@@ -34,6 +34,110 @@ impl Pair {
     }
 }
 
+/// One particle's row of pairs as three arrays, for passes that take four pairs at a time:
+/// pair k is (`j()[k]`, `w()[k]`, `f()[k]`). Each array is padded to a whole number of
+/// fours with copies of the last pair, so that every group of four loads whole; the padded
+/// lanes are not pairs of the row.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    len: usize,
+    j: &'a [u32],
+    w: &'a [f64],
+    f: &'a [f64],
+}
+
+impl<'a> Row<'a> {
+    /// The row of the first `len` entries of the arrays, which hold at least `len` rounded
+    /// up to a multiple of four.
+    #[inline]
+    fn new(len: usize, j: &'a [u32], w: &'a [f64], f: &'a [f64]) -> Self {
+        let padded = len.next_multiple_of(4);
+        Self { len, j: &j[..padded], w: &w[..padded], f: &f[..padded] }
+    }
+    /// The number of pairs (the padding left out).
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// Whether the row holds no pair.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// The neighbours' indices, padded.
+    #[inline]
+    pub fn j(&self) -> &'a [u32] {
+        self.j
+    }
+    /// W_ij [m⁻ᵈ], padded.
+    #[inline]
+    pub fn w(&self) -> &'a [f64] {
+        self.w
+    }
+    /// F_ij [m⁻ᵈ⁻²], padded.
+    #[inline]
+    pub fn f(&self) -> &'a [f64] {
+        self.f
+    }
+    /// The pairs in order, without the padding.
+    pub fn pairs(&self) -> impl Iterator<Item = Pair> + 'a {
+        let (j, w, f) = (self.j, self.w, self.f);
+        (0..self.len).map(move |k| Pair { w: w[k], f: f[k], j: j[k] })
+    }
+}
+
+/// The most pairs a row formed in a fixed buffer holds (longer rows take the long path).
+const SHORT: usize = 64;
+
+/// A row of at most [`SHORT`] pairs as the three arrays of a [`Row`], aligned to a cache
+/// line so that no group of four W or F values straddles two.
+#[derive(Clone, Debug)]
+#[repr(C, align(64))]
+struct ShortRow {
+    w: [f64; SHORT],
+    f: [f64; SHORT],
+    j: [u32; SHORT],
+}
+
+impl ShortRow {
+    fn new() -> Self {
+        Self { j: [0; SHORT], w: [0.0; SHORT], f: [0.0; SHORT] }
+    }
+}
+
+/// A row of any length as the three arrays of a [`Row`] (grown once, then reused).
+#[derive(Clone, Debug, Default)]
+struct LongRow {
+    j: Vec<u32>,
+    w: Vec<f64>,
+    f: Vec<f64>,
+}
+
+impl LongRow {
+    fn clear(&mut self) {
+        self.j.clear();
+        self.w.clear();
+        self.f.clear();
+    }
+    fn push(&mut self, p: Pair) {
+        self.j.push(p.j);
+        self.w.push(p.w);
+        self.f.push(p.f);
+    }
+    /// Pads to a whole number of fours and returns the row.
+    fn row(&mut self) -> Row<'_> {
+        let len = self.j.len();
+        if let Some(&last) = self.j.last() {
+            let (w, f) = (self.w[len - 1], self.f[len - 1]);
+            let padded = len.next_multiple_of(4);
+            self.j.resize(padded, last);
+            self.w.resize(padded, w);
+            self.f.resize(padded, f);
+        }
+        Row::new(len, &self.j, &self.w, &self.f)
+    }
+}
+
 /// Every particle's neighbours inside the kernel support, the particle itself excluded, in
 /// compressed rows: the neighbours of `i` are `pairs[offsets[i]..offsets[i + 1]]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -165,9 +269,11 @@ fn pair_geometry<const D: usize, K: Kernel<D>>(x: &[Vector<D>], i: usize, j: usi
 }
 
 thread_local! {
-    /// A thread's buffer for rows of more than 64 candidates in
-    /// [`NeighbourSearch::visit_rows`] (grown once, then reused).
-    static LONG_ROW: std::cell::RefCell<Vec<Pair>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// A thread's buffer for the rows of more than 64 candidates that a visit sees (grown
+    /// once, then reused).
+    static LONG_ROW: std::cell::RefCell<LongRow> = std::cell::RefCell::new(LongRow::default());
+    /// A thread's buffer for the short rows a visit of stored rows sees.
+    static SHORT_ROW: std::cell::RefCell<ShortRow> = std::cell::RefCell::new(ShortRow::new());
 }
 
 /// Of a row of at most 64 candidates `r` of particle i, bit b set when candidate b lies
@@ -216,48 +322,51 @@ fn count_long<const D: usize>(
     r.iter().filter(|&&j| (x[j as usize] - x[i]).norm_squared() < r2 && keep(i, j as usize)).count()
 }
 
-/// The pairs of the candidates of `r` (at most 64) selected by the mask `m` into `dst`
-/// (`m.count_ones()` long), in order, four at a time (the kernel in four lanes, the same
-/// bits as one pair at a time; a short last group repeats its last candidate in the
-/// lanes it does not fill), with the indices shifted by `shift`.
+/// The pairs of the candidates of `r` (at most 64) selected by the mask `m`, in order,
+/// into the first `m.count_ones()` entries of `dst`'s arrays, padded to a whole number of
+/// fours (a short last group repeats its last candidate in the lanes it does not fill), with
+/// the indices shifted by `shift`: the kernel four at a time, in four lanes, with the bits
+/// of one pair at a time. Returns the row.
 #[inline]
-fn form_masked<const D: usize, K: Kernel<D>>(
+fn form_masked<'a, const D: usize, K: Kernel<D>>(
     x: &[Vector<D>],
     i: usize,
     r: &[u32],
     mut m: u64,
     kernel: &K,
     shift: u32,
-    dst: &mut [Pair],
-) {
+    dst: &'a mut ShortRow,
+) -> Row<'a> {
+    let len = m.count_ones() as usize;
     let mut next = || {
         let b = m.trailing_zeros() as usize;
         m &= m - 1;
         r[b]
     };
     let xi = x[i];
-    let four_pairs = |js: [u32; 4], dst: &mut [Pair]| {
+    let mut four_pairs = |g: usize, js: [u32; 4]| {
         let r2 = f64x4::new(js.map(|j| (x[j as usize] - xi).norm_squared()));
         let (w, f) = kernel.w_f_x4(r2.sqrt());
-        let (w, f) = (w.to_array(), f.to_array());
-        for (l, p) in dst.iter_mut().enumerate() {
-            *p = Pair { w: w[l], f: f[l], j: js[l] + shift };
-        }
+        let k = 4 * g;
+        dst.j[k..k + 4].copy_from_slice(&js.map(|j| j + shift));
+        dst.w[k..k + 4].copy_from_slice(&w.to_array());
+        dst.f[k..k + 4].copy_from_slice(&f.to_array());
     };
-    let mut fours = dst.chunks_exact_mut(4);
-    for four in &mut fours {
-        four_pairs([next(), next(), next(), next()], four);
+    let full = len / 4;
+    for g in 0..full {
+        four_pairs(g, [next(), next(), next(), next()]);
     }
-    let rest = fours.into_remainder();
-    if let Some(last) = rest.len().checked_sub(1) {
+    let rest = len % 4;
+    if rest > 0 {
         let mut js = [0; 4];
-        for j in &mut js[..=last] {
+        for j in &mut js[..rest] {
             *j = next();
         }
-        let pad = js[last];
-        js[last + 1..].fill(pad);
-        four_pairs(js, rest);
+        let pad = js[rest - 1];
+        js[rest..].fill(pad);
+        four_pairs(full, js);
     }
+    Row::new(len, &dst.j, &dst.w, &dst.f)
 }
 
 /// The pairs of a row longer than 64 candidates, in order, each passed to `push`.
@@ -500,7 +609,7 @@ impl<const D: usize> NeighbourSearch<D> {
     ) {
         // `()` items take no memory.
         let mut none = vec![(); x.len()];
-        self.fill_rows(x, kernel, par, keep, false, out, &mut none, &|_, _, _| {});
+        self.fill_rows(x, kernel, par, keep, false, out, &mut none, &|_, _: Row<'_>, _| {});
     }
 
     /// Appends to `out` the rows of the particles at `x`, numbered after the rows `out`
@@ -509,7 +618,7 @@ impl<const D: usize> NeighbourSearch<D> {
     /// [`prepare`](Self::prepare) with the same `x` first.
     pub fn append_to<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) {
         let mut none = vec![(); x.len()];
-        self.fill_rows(x, kernel, par, &|_, _| true, true, out, &mut none, &|_, _, _| {});
+        self.fill_rows(x, kernel, par, &|_, _| true, true, out, &mut none, &|_, _: Row<'_>, _| {});
     }
 
     /// [`update`](Self::update) fused with a pass over the rows: `visit(i, row_i, &mut
@@ -528,7 +637,7 @@ impl<const D: usize> NeighbourSearch<D> {
     where
         K: Kernel<D>,
         U: Send,
-        F: Fn(usize, &[Pair], &mut U) + Sync,
+        F: Fn(usize, Row<'_>, &mut U) + Sync,
     {
         let rebuilt = self.prepare(x, par);
         self.fill_rows(x, kernel, par, &|_, _| true, false, out, items, visit);
@@ -544,7 +653,7 @@ impl<const D: usize> NeighbourSearch<D> {
     where
         K: Kernel<D>,
         U: Send,
-        F: Fn(usize, &[Pair], &mut U) + Sync,
+        F: Fn(usize, Row<'_>, &mut U) + Sync,
     {
         let n = x.len();
         assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
@@ -552,25 +661,22 @@ impl<const D: usize> NeighbourSearch<D> {
         let r2 = self.radius * self.radius;
         let (cand, offs) = (&self.cand, &self.cand_offsets);
         let keep = |_: usize, _: usize| true;
-        let one = |buf: &mut [Pair; 64], i: usize, item: &mut U| {
+        let one = |buf: &mut ShortRow, i: usize, item: &mut U| {
             let r = &cand[offs[i]..offs[i + 1]];
-            if r.len() <= 64 {
+            if r.len() <= SHORT {
                 let m = kept_mask(x, i, r, r2, &keep);
-                let dst = &mut buf[..m.count_ones() as usize];
-                form_masked(x, i, r, m, kernel, 0, dst);
-                visit(i, dst, item);
+                visit(i, form_masked(x, i, r, m, kernel, 0, buf), item);
             } else {
                 LONG_ROW.with_borrow_mut(|long| {
                     long.clear();
                     form_long(x, i, r, r2, &keep, kernel, 0, |p| long.push(p));
-                    visit(i, long, item);
+                    visit(i, long.row(), item);
                 });
             }
         };
-        let empty = || [Pair::default(); 64];
         match par {
             Par::Seq => {
-                let mut buf = empty();
+                let mut buf = ShortRow::new();
                 items.iter_mut().enumerate().for_each(|(i, item)| one(&mut buf, i, item));
             }
             Par::Rayon => items
@@ -578,7 +684,7 @@ impl<const D: usize> NeighbourSearch<D> {
                 .with_min_len(GRAIN)
                 .with_max_len(TASK_LEN)
                 .enumerate()
-                .for_each_init(empty, |buf, (i, item)| one(buf, i, item)),
+                .for_each_init(ShortRow::new, |buf, (i, item)| one(buf, i, item)),
         }
     }
 
@@ -596,7 +702,7 @@ impl<const D: usize> NeighbourSearch<D> {
     ) where
         K: Kernel<D>,
         U: Send,
-        F: Fn(usize, &[Pair], &mut U) + Sync,
+        F: Fn(usize, Row<'_>, &mut U) + Sync,
     {
         let n = x.len();
         assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
@@ -637,16 +743,21 @@ impl<const D: usize> NeighbourSearch<D> {
         let dst_pairs = &mut out.pairs[base_pairs..];
         for_each_row_mut_with(offsets, dst_pairs, items, par, &|i, dst: &mut [Pair], item: &mut U| {
             let r = row(i);
-            if r.len() <= 64 {
-                form_masked(x, i, r, kept[i], kernel, shift, dst);
+            if r.len() <= SHORT {
+                SHORT_ROW.with_borrow_mut(|buf| {
+                    let row = form_masked(x, i, r, kept[i], kernel, shift, buf);
+                    dst.iter_mut().zip(row.pairs()).for_each(|(d, p)| *d = p);
+                    visit(i, row, item);
+                });
             } else {
-                let mut k = 0;
-                form_long(x, i, r, r2, keep, kernel, shift, |p| {
-                    dst[k] = p;
-                    k += 1;
+                LONG_ROW.with_borrow_mut(|long| {
+                    long.clear();
+                    form_long(x, i, r, r2, keep, kernel, shift, |p| long.push(p));
+                    let row = long.row();
+                    dst.iter_mut().zip(row.pairs()).for_each(|(d, p)| *d = p);
+                    visit(i, row, item);
                 });
             }
-            visit(i, dst, item);
         });
     }
 
@@ -915,8 +1026,8 @@ mod tests {
         let (mut plain, mut fused) = (NeighbourList::new(), NeighbourList::new());
         NeighbourSearch::new(kernel.support_radius(), 0.1 * dx).update(&x, &kernel, Par::Seq, &mut plain);
         let mut sums = vec![(0usize, 0.0f64); x.len()];
-        let visit = |i: usize, row: &[Pair], out: &mut (usize, f64)| {
-            *out = (i, row.iter().map(|p| p.w).sum());
+        let visit = |i: usize, row: Row<'_>, out: &mut (usize, f64)| {
+            *out = (i, row.pairs().map(|p| p.w).sum());
         };
         NeighbourSearch::new(kernel.support_radius(), 0.1 * dx).update_with(
             &x,
@@ -956,8 +1067,16 @@ mod tests {
                     let x = jitter(t);
                     search.update(&x, &kernel, par, &mut stored);
                     let mut rows = vec![Vec::new(); x.len()];
-                    search.visit_rows(&x, &kernel, par, &mut rows, &|_, row: &[Pair], out: &mut Vec<Pair>| {
-                        *out = row.to_vec();
+                    search.visit_rows(&x, &kernel, par, &mut rows, &|_, row: Row<'_>, out: &mut Vec<Pair>| {
+                        *out = row.pairs().collect();
+                        assert_eq!(row.j().len(), row.len().next_multiple_of(4));
+                        let last = row.len().saturating_sub(1);
+                        for k in row.len()..row.j().len() {
+                            assert_eq!(
+                                (row.j()[k], row.w()[k], row.f()[k]),
+                                (row.j()[last], row.w()[last], row.f()[last])
+                            );
+                        }
                     });
                     let mut long = 0;
                     for (i, row) in rows.iter().enumerate() {

@@ -61,7 +61,9 @@ impl<const D: usize> Renormalisation<D> {
         self.entries.resize(nl.len(), RlMatrix::default());
         let min_rcond = self.min_rcond;
         let x = nl.positions();
-        for_each_mut(&mut self.entries, par, |i, e| *e = rl_matrix(x, vol, i, nl.neighbours(i), min_rcond));
+        for_each_mut(&mut self.entries, par, |i, e| {
+            *e = rl_matrix(x, vol, i, nl.neighbours(i).iter().copied(), min_rcond)
+        });
     }
 
     /// Number of particles.
@@ -95,7 +97,13 @@ impl<const D: usize> Renormalisation<D> {
 /// \[m\] the row was formed at and the volumes `vol` [m^d], inverted as in
 /// [`Renormalisation::compute`] (for a pass that forms the rows itself, for example fused
 /// with the neighbour search).
-pub fn rl_matrix<const D: usize>(x: &[Vector<D>], vol: &[f64], i: usize, row: &[Pair], min_rcond: f64) -> RlMatrix<D> {
+pub fn rl_matrix<const D: usize>(
+    x: &[Vector<D>],
+    vol: &[f64],
+    i: usize,
+    row: impl IntoIterator<Item = Pair>,
+    min_rcond: f64,
+) -> RlMatrix<D> {
     let mut m = Matrix::<D>::zeros();
     let xi = x[i];
     for p in row {

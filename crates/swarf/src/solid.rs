@@ -698,7 +698,7 @@ impl Solid {
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
         let xh = &self.xh;
-        let row_pass = |i: usize, row: &[swarf_kernel::Pair], out: &mut Rates| {
+        let row_pass = |i: usize, row: swarf_kernel::Row<'_>, out: &mut Rates| {
             // One loop over the row, four pairs at a time in the lanes of an f64x4: each
             // lane computes exactly the scalar pair terms. Each sum has four partial sums,
             // one a lane (pairs 0, 4, 8, … in lane 0), added as (s0 + s1) + (s2 + s3) at the
@@ -719,21 +719,20 @@ impl Solid {
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
             let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c()), splat(h), splat(eta2h2), splat(0.5));
             let (alpha, beta, zero) = (splat(-prm.av_alpha), splat(prm.av_beta), splat(0.0));
-            for four in row.chunks(4) {
-                let last = four.len() - 1;
-                let q: [&swarf_kernel::Pair; 4] = std::array::from_fn(|l| &four[l.min(last)]);
-                let k = q.map(|p| &terms[p.j()]);
+            let (rj_, rw, rf) = (row.j().chunks_exact(4), row.w().chunks_exact(4), row.f().chunks_exact(4));
+            for (g, ((js, w), f)) in rj_.zip(rw).zip(rf).enumerate() {
+                let k: [&StressTerms; 4] = std::array::from_fn(|l| &terms[js[l] as usize]);
                 // The records' rows, transposed: lane l of field c is neighbour l's value.
                 let [t0, t1, t2] = [0, 1, 2].map(|row| f64x4::transpose(k.map(|k| f64x4::new(k.rows[row]))));
                 let (aj, rj, cj, rho_j) = ([t0[0], t0[1], t0[2]], [t0[3], t1[0], t1[1]], t1[2], t1[3]);
                 let mut t = [0, 1, 2].map(|c| ai[c] + aj[c]);
                 let (vx_, vy_) = (vix - t2[2], viy - t2[3]);
                 let (rx, ry) = (t2[0] - xix, t2[1] - xiy);
-                let (w, f) = (lanes(&q, |p| p.w), lanes(&q, |p| p.f));
+                let (w, f) = (f64x4::new(w.try_into().unwrap()), f64x4::new(f.try_into().unwrap()));
                 let (gx, gy) = (rx * f, ry * f);
                 let vf = lanes(&k, |k| k.vol) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
-                let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat(four.len() as f64));
+                let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((row.len() - 4 * g) as f64));
                 let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
                 let mj = lanes(&k, |k| k.m);
                 let mut as_term = zero;
@@ -781,7 +780,7 @@ impl Solid {
             let lg = lgv.map(|r| r.map(hs));
             let mut l = nalgebra::Matrix2::new(lg[0][0], lg[0][1], lg[1][0], lg[1][1]);
             if corrected {
-                l *= rl_matrix(xh, vol, i, row, DEFAULT_MIN_RCOND).m_inv_t.transpose();
+                l *= rl_matrix(xh, vol, i, row.pairs(), DEFAULT_MIN_RCOND).m_inv_t.transpose();
             }
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
             out.drho = -rho_i * (la[0][0] + la[1][1]);
