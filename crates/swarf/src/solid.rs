@@ -242,12 +242,6 @@ impl ExternalForces for NoForces {
     }
 }
 
-/// The four lanes of `f` over `of` (four pairs or four neighbours' records).
-#[inline(always)]
-fn lanes<T>(of: &[&T; 4], f: impl Fn(&T) -> f64) -> f64x4 {
-    f64x4::new([f(of[0]), f(of[1]), f(of[2]), f(of[3])])
-}
-
 /// The rates of one particle, from the one pass over its neighbours.
 #[derive(Clone, Copy, Debug, Default)]
 struct Rates {
@@ -261,46 +255,32 @@ struct Rates {
     as_power: f64,
 }
 
-/// What the pair pass reads of a neighbour at the half step, in one record (112 bytes, a
-/// gather of two cache lines instead of one line from each of six arrays): the terms of
-/// the momentum equation, formed by the predictor, and copies of the half-step state. The
-/// first twelve values are three rows of four, which the pair pass loads whole, four
-/// neighbours at a time, and transposes into its lanes.
+/// What the pair pass reads of a neighbour at the half step, in one record of 96 bytes
+/// aligned to 32, so that each of its three rows of four lies within one cache line: the
+/// terms of the momentum equation, formed by the predictor, and copies of the half-step
+/// state. The pair pass loads the rows whole, four neighbours at a time, and transposes
+/// them into its lanes.
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
 struct StressTerms {
     /// [a_xx, a_yy, a_xy, R_xx], [R_yy, R_xy, c, ρ], [x, y, v_x, v_y]: a = σ/ρ² and the
     /// artificial stress R over ρ² [m⁵ kg⁻¹ s⁻²], the sound speed c = sqrt(K/ρ) [m s⁻¹],
     /// the density ρ [kg m⁻³], the position [m] and the velocity [m s⁻¹].
     rows: [[f64; 4]; 3],
-    /// Volume m/ρ [m²].
-    vol: f64,
-    /// Mass [kg].
-    m: f64,
 }
 
 impl StressTerms {
-    /// The record of a particle at half-step position `x`, velocity `v`, density `rho`,
-    /// volume `vol`, mass `m` and deviatoric stress `s`; `eps_a` is the artificial-stress
-    /// coefficient ε_A.
+    /// The record of a particle at half-step position `x`, velocity `v`, density `rho`
+    /// and deviatoric stress `s`; `eps_a` is the artificial-stress coefficient ε_A.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn of(
-        el: &swarf_material::Elastic,
-        eps_a: f64,
-        x: Vector2<f64>,
-        v: Vector2<f64>,
-        rho: f64,
-        vol: f64,
-        m: f64,
-        s: &Deviator,
-    ) -> Self {
+    fn of(el: &swarf_material::Elastic, eps_a: f64, x: Vector2<f64>, v: Vector2<f64>, rho: f64, s: &Deviator) -> Self {
         let pressure = el.pressure(rho);
         let inv_r2 = 1.0 / (rho * rho);
         let sig = [s.xx - pressure, s.yy - pressure, s.xy];
         let a = [sig[0] * inv_r2, sig[1] * inv_r2, sig[2] * inv_r2];
         let r = artificial_stress(sig, eps_a * inv_r2);
         let c = (el.bulk_modulus() / rho).sqrt();
-        Self { rows: [[a[0], a[1], a[2], r[0]], [r[1], r[2], c, rho], [x.x, x.y, v.x, v.y]], vol, m }
+        Self { rows: [[a[0], a[1], a[2], r[0]], [r[1], r[2], c, rho], [x.x, x.y, v.x, v.y]] }
     }
     /// σ/ρ² as (xx, yy, xy).
     fn a(&self) -> [f64; 3] {
@@ -417,9 +397,7 @@ impl Solid {
         };
         let (el, eps_a) = (&s.material.elastic, s.params.artificial_stress);
         let p = &s.p;
-        s.terms = (0..n)
-            .map(|i| StressTerms::of(el, eps_a, p.x[i], p.v[i], p.rho[i], s.vol[i], p.mass[i], &p.s[i]))
-            .collect();
+        s.terms = (0..n).map(|i| StressTerms::of(el, eps_a, p.x[i], p.v[i], p.rho[i], &p.s[i])).collect();
         // The pairs are stored: a thermal model coupled next starts from them.
         s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now(), true);
         s.energy.initial_total = s.energies().total();
@@ -640,7 +618,7 @@ impl Solid {
                 let sh = p.s[i].add_scaled(&r.ds, half);
                 // The half-step volume V = m / ρ, for the pair passes and the heat.
                 *vol = p.mass[i] / *rh;
-                *terms = StressTerms::of(el, eps_a, *xh, *vh, *rh, *vol, p.mass[i], &sh);
+                *terms = StressTerms::of(el, eps_a, *xh, *vh, *rh, &sh);
             });
     }
 
@@ -721,7 +699,8 @@ impl Solid {
             let (alpha, beta, zero) = (splat(-prm.av_alpha), splat(prm.av_beta), splat(0.0));
             let (rj_, rw, rf) = (row.j().chunks_exact(4), row.w().chunks_exact(4), row.f().chunks_exact(4));
             for (g, ((js, w), f)) in rj_.zip(rw).zip(rf).enumerate() {
-                let k: [&StressTerms; 4] = std::array::from_fn(|l| &terms[js[l] as usize]);
+                let jl: [usize; 4] = std::array::from_fn(|l| js[l] as usize);
+                let k = jl.map(|j| &terms[j]);
                 // The records' rows, transposed: lane l of field c is neighbour l's value.
                 let [t0, t1, t2] = [0, 1, 2].map(|row| f64x4::transpose(k.map(|k| f64x4::new(k.rows[row]))));
                 let (aj, rj, cj, rho_j) = ([t0[0], t0[1], t0[2]], [t0[3], t1[0], t1[1]], t1[2], t1[3]);
@@ -730,11 +709,11 @@ impl Solid {
                 let (rx, ry) = (t2[0] - xix, t2[1] - xiy);
                 let (w, f) = (f64x4::new(w.try_into().unwrap()), f64x4::new(f.try_into().unwrap()));
                 let (gx, gy) = (rx * f, ry * f);
-                let vf = lanes(&k, |k| k.vol) * f;
+                let vf = f64x4::new(jl.map(|j| vol[j])) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
                 let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((row.len() - 4 * g) as f64));
                 let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
-                let mj = lanes(&k, |k| k.m);
+                let mj = f64x4::new(jl.map(|j| p.mass[j]));
                 let mut as_term = zero;
                 if use_as {
                     let fn_ = f_n(w * splat(inv_wdx));
