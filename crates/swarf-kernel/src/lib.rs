@@ -34,7 +34,7 @@ mod par;
 
 pub use kernel::{CubicSpline, Kernel, WendlandC2};
 pub use nalgebra;
-pub use neighbours::{NeighbourList, NeighbourSearch, Pair, Row, brute_force_neighbours, cell_sort_permutation};
+pub use neighbours::{Kept, NeighbourList, NeighbourSearch, Pair, Row, brute_force_neighbours, cell_sort_permutation};
 pub use par::{
     Par, TASK_LEN, fixed_sum, fixed_sum_mut, for_each_mut, for_each_row_mut, for_each_row_mut_with, in_pool,
 };

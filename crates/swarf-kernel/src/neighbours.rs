@@ -86,6 +86,33 @@ impl<'a> Row<'a> {
     }
 }
 
+/// The neighbours of one particle without their kernel values: the candidates within the
+/// search radius, in the order of a [`Row`], padded the same way (for a pass that forms
+/// W and F itself from the r² it computes anyway).
+#[derive(Clone, Copy, Debug)]
+pub struct Kept<'a> {
+    len: usize,
+    j: &'a [u32],
+}
+
+impl<'a> Kept<'a> {
+    /// The number of neighbours (the padding left out).
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// Whether there is no neighbour.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// The neighbours' indices, padded to a whole number of fours with the last.
+    #[inline]
+    pub fn j(&self) -> &'a [u32] {
+        self.j
+    }
+}
+
 /// The most pairs a row formed in a fixed buffer holds (longer rows take the long path).
 const SHORT: usize = 64;
 
@@ -688,6 +715,63 @@ impl<const D: usize> NeighbourSearch<D> {
         }
     }
 
+    /// As [`visit_rows`](Self::visit_rows) without the kernel: `visit(i, kept_i, &mut
+    /// items[i])` sees the indices of the pairs that `visit_rows` would pass as row i, in
+    /// the same order and padded the same way. Call [`prepare`](Self::prepare) with the
+    /// same `x` first.
+    pub fn visit_kept<U, F>(&self, x: &[Vector<D>], par: Par, items: &mut [U], visit: &F)
+    where
+        U: Send,
+        F: Fn(usize, Kept<'_>, &mut U) + Sync,
+    {
+        let n = x.len();
+        assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
+        assert_eq!(items.len(), n, "one item per particle");
+        let r2 = self.radius * self.radius;
+        let (cand, offs) = (&self.cand, &self.cand_offsets);
+        let keep = |_: usize, _: usize| true;
+        let one = |buf: &mut [u32; SHORT], i: usize, item: &mut U| {
+            let r = &cand[offs[i]..offs[i + 1]];
+            if r.len() <= SHORT {
+                let mut m = kept_mask(x, i, r, r2, &keep);
+                let len = m.count_ones() as usize;
+                for j in &mut buf[..len] {
+                    *j = r[m.trailing_zeros() as usize];
+                    m &= m - 1;
+                }
+                let padded = len.next_multiple_of(4);
+                if len < padded {
+                    let last = buf[len - 1];
+                    buf[len..padded].fill(last);
+                }
+                visit(i, Kept { len, j: &buf[..padded] }, item);
+            } else {
+                LONG_ROW.with_borrow_mut(|long| {
+                    long.clear();
+                    let xi = x[i];
+                    long.j.extend(r.iter().filter(|&&j| (x[j as usize] - xi).norm_squared() < r2));
+                    let len = long.j.len();
+                    if let Some(&last) = long.j.last() {
+                        long.j.resize(len.next_multiple_of(4), last);
+                    }
+                    visit(i, Kept { len, j: &long.j }, item);
+                });
+            }
+        };
+        match par {
+            Par::Seq => {
+                let mut buf = [0; SHORT];
+                items.iter_mut().enumerate().for_each(|(i, item)| one(&mut buf, i, item));
+            }
+            Par::Rayon => items
+                .par_iter_mut()
+                .with_min_len(GRAIN)
+                .with_max_len(TASK_LEN)
+                .enumerate()
+                .for_each_init(|| [0; SHORT], |buf, (i, item)| one(buf, i, item)),
+        }
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn fill_rows<K, U, F>(
         &mut self,
@@ -1078,9 +1162,17 @@ mod tests {
                             );
                         }
                     });
+                    let mut kept = vec![Vec::new(); x.len()];
+                    search.visit_kept(&x, par, &mut kept, &|_, k: Kept<'_>, out: &mut Vec<u32>| {
+                        assert_eq!(k.j().len(), k.len().next_multiple_of(4));
+                        assert!(k.j()[k.len()..].iter().all(|&j| j == k.j()[k.len() - 1]), "padded with the last");
+                        *out = k.j()[..k.len()].to_vec();
+                    });
                     let mut long = 0;
                     for (i, row) in rows.iter().enumerate() {
                         assert_eq!(row.as_slice(), stored.neighbours(i), "row {i}, h = {h}, {par:?}");
+                        let js: Vec<u32> = row.iter().map(|p| p.j).collect();
+                        assert_eq!(kept[i], js, "kept neighbours of {i}, h = {h}, {par:?}");
                         long += usize::from(row.len() > 64);
                     }
                     assert_eq!(long > 0, h > 2.0 * dx, "long rows present for h = {h}");

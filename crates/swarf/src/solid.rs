@@ -676,7 +676,11 @@ impl Solid {
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
         let xh = &self.xh;
-        let row_pass = |i: usize, row: swarf_kernel::Row<'_>, out: &mut Rates| {
+        let kernel = &self.kernel;
+        // Particle i's neighbours `js` (`len` of them, padded to fours), with their W and F
+        // from `row` if given, otherwise formed here from the r² of the pair terms (the
+        // same function of the same bits as the search's).
+        let body = |i: usize, js: &[u32], len: usize, row: Option<swarf_kernel::Row<'_>>, out: &mut Rates| {
             // One loop over the row, four pairs at a time in the lanes of an f64x4: each
             // lane computes exactly the scalar pair terms. Each sum has four partial sums,
             // one a lane (pairs 0, 4, 8, … in lane 0), added as (s0 + s1) + (s2 + s3) at the
@@ -697,8 +701,7 @@ impl Solid {
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
             let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c()), splat(h), splat(eta2h2), splat(0.5));
             let (alpha, beta, zero) = (splat(-prm.av_alpha), splat(prm.av_beta), splat(0.0));
-            let (rj_, rw, rf) = (row.j().chunks_exact(4), row.w().chunks_exact(4), row.f().chunks_exact(4));
-            for (g, ((js, w), f)) in rj_.zip(rw).zip(rf).enumerate() {
+            for (g, js) in js.chunks_exact(4).enumerate() {
                 let jl: [usize; 4] = std::array::from_fn(|l| js[l] as usize);
                 let k = jl.map(|j| &terms[j]);
                 // The records' rows, transposed: lane l of field c is neighbour l's value.
@@ -707,11 +710,21 @@ impl Solid {
                 let mut t = [0, 1, 2].map(|c| ai[c] + aj[c]);
                 let (vx_, vy_) = (vix - t2[2], viy - t2[3]);
                 let (rx, ry) = (t2[0] - xix, t2[1] - xiy);
-                let (w, f) = (f64x4::new(w.try_into().unwrap()), f64x4::new(f.try_into().unwrap()));
+                let r2 = rx * rx + ry * ry;
+                let (w, f) = match row {
+                    Some(row) => {
+                        let k = 4 * g;
+                        (
+                            f64x4::new(row.w()[k..k + 4].try_into().unwrap()),
+                            f64x4::new(row.f()[k..k + 4].try_into().unwrap()),
+                        )
+                    }
+                    None => kernel.w_f_x4(r2.sqrt()),
+                };
                 let (gx, gy) = (rx * f, ry * f);
                 let vf = f64x4::new(jl.map(|j| vol[j])) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
-                let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((row.len() - 4 * g) as f64));
+                let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((len - 4 * g) as f64));
                 let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
                 let mj = f64x4::new(jl.map(|j| p.mass[j]));
                 let mut as_term = zero;
@@ -727,7 +740,7 @@ impl Solid {
                 // Artificial viscosity where the pair approaches: v_ij · x_ij < 0. Without a
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
                 let vx = (-(vx_ * rx + vy_ * ry)).fast_min(zero);
-                let mu = h2 * vx / ((rx * rx + ry * ry) + eta2);
+                let mu = h2 * vx / (r2 + eta2);
                 let cbar = half * (ci2 + cj);
                 let rbar = half * (rho_i2 + rho_j);
                 let sx = mj / rbar * w;
@@ -759,6 +772,7 @@ impl Solid {
             let lg = lgv.map(|r| r.map(hs));
             let mut l = nalgebra::Matrix2::new(lg[0][0], lg[0][1], lg[1][0], lg[1][1]);
             if corrected {
+                let row = row.expect("the corrected gradient is formed from the rows with their kernel values");
                 l *= rl_matrix(xh, vol, i, row.pairs(), DEFAULT_MIN_RCOND).m_inv_t.transpose();
             }
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
@@ -773,11 +787,19 @@ impl Solid {
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
         };
+        let row_pass =
+            |i: usize, row: swarf_kernel::Row<'_>, out: &mut Rates| body(i, row.j(), row.len(), Some(row), out);
         if store {
-            self.search.update_with(xh, &self.kernel, Par::Rayon, &mut self.nl, &mut self.rates, &row_pass)
+            self.search.update_with(xh, kernel, Par::Rayon, &mut self.nl, &mut self.rates, &row_pass)
         } else {
             let rebuilt = self.search.prepare(xh, Par::Rayon);
-            self.search.visit_rows(xh, &self.kernel, Par::Rayon, &mut self.rates, &row_pass);
+            if corrected {
+                self.search.visit_rows(xh, kernel, Par::Rayon, &mut self.rates, &row_pass);
+            } else {
+                let kept_pass =
+                    |i: usize, kept: swarf_kernel::Kept<'_>, out: &mut Rates| body(i, kept.j(), kept.len(), None, out);
+                self.search.visit_kept(xh, Par::Rayon, &mut self.rates, &kept_pass);
+            }
             rebuilt
         }
     }
@@ -1080,12 +1102,13 @@ mod tests {
         assert!(inside > 10);
     }
 
-    /// The momentum pass (four pairs per lane operation) against the momentum equation of
-    /// `mechanics.md` evaluated one pair at a time and summed in the pass's four parts, to
-    /// the bit: a block sheared and squeezed for a few steps, so that stresses, artificial
-    /// stress and approaching and receding pairs all occur.
+    /// The pair pass (four pairs per lane operation) against the momentum equation, XSPH,
+    /// the velocity gradient, continuity and the Jaumann rate of `mechanics.md`, each
+    /// evaluated one pair at a time and summed in the pass's four parts, to the bit: a
+    /// block sheared and squeezed for a few steps, so that stresses, artificial stress and
+    /// approaching and receding pairs all occur.
     #[test]
-    fn momentum_pass_has_the_bits_of_the_pair_by_pair_sum_in_four_parts() {
+    fn pair_pass_has_the_bits_of_the_pair_by_pair_sums_in_four_parts() {
         let mat = swarf_material::presets::ti6al4v();
         let dx = 7.5e-6;
         let (nx, ny) = (15, 12);
@@ -1096,12 +1119,22 @@ mod tests {
             p.v[i] = Vector2::new(3.0 * sy - 1.5, 0.7 - 2.0 * sx);
         }
         let mut s = Solid::new(p, mat, SolidParams::standard(dx));
-        s.keep_neighbours(true);
-        for _ in 0..30 {
+        for _ in 0..29 {
             s.step().expect("a stable step");
         }
-        // The inputs of the last momentum pass are still in place: recompute it.
-        let (nl, vh, rhoh, kin, p, prm) = (&s.nl, &s.vh, &s.rhoh, &s.terms, &s.p, &s.params);
+        // The deviator and its rate that the last pass starts from.
+        let (s_before, ds_before): (Vec<Deviator>, Vec<Deviator>) =
+            (s.p.s.clone(), s.rates.iter().map(|r| r.ds).collect());
+        // The last step takes the path of most steps (the rows not stored, the kernel formed
+        // in the pass); the reference takes its pairs from a fresh search at the same
+        // half-step positions.
+        s.step().expect("a stable step");
+        assert!(!s.nl_fresh, "the last pass did not store its rows");
+        let mut nl = NeighbourList::new();
+        NeighbourSearch::new(s.kernel.support_radius(), 0.0).update(&s.xh, &s.kernel, Par::Seq, &mut nl);
+        // The inputs of the last pair pass are still in place: recompute it.
+        let (nl, vh, rhoh, kin, p, prm, vol) = (&nl, &s.vh, &s.rhoh, &s.terms, &s.p, &s.params, &s.vol);
+        let g = s.material.elastic.shear_modulus();
         let (h, inv_wdx) = (prm.h(), 1.0 / s.w_dx);
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let x = nl.positions();
@@ -1112,6 +1145,8 @@ mod tests {
             // Pair n of the row goes into partial sum n mod 4; the four are added as
             // (s0 + s1) + (s2 + s3), the order of the pass's lanes.
             let (mut acc, mut power, mut as_power) = ([Vector2::zeros(); 4], [0.0; 4], [0.0; 4]);
+            // XSPH's Σ_j (v_j − v_i) m_j/ρ̄_ij W_ij and L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij.
+            let (mut xsph, mut lg) = ([Vector2::zeros(); 4], [nalgebra::Matrix2::zeros(); 4]);
             for (n, pr) in nl.neighbours(i).iter().enumerate() {
                 let n = n % 4;
                 let j = pr.j();
@@ -1137,6 +1172,9 @@ mod tests {
                 t[1] -= pi;
                 let mj = p.mass[j];
                 acc[n] += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
+                xsph[n] -= vij * (mj / rbar * pr.w);
+                let gv = rji * (vol[j] * pr.f);
+                lg[n] -= nalgebra::Matrix2::new(vij.x * gv.x, vij.x * gv.y, vij.y * gv.x, vij.y * gv.y);
                 power[n] += 0.5 * mj * pi * vij.dot(&gw);
                 viscous_pairs += usize::from(pi != 0.0);
                 stressed_pairs += usize::from(r.iter().any(|&c| c != 0.0));
@@ -1146,8 +1184,18 @@ mod tests {
                 (power[0] + power[1]) + (power[2] + power[3]),
                 (as_power[0] + as_power[1]) + (as_power[2] + as_power[3]),
             );
+            let (xsph, l) = ((xsph[0] + xsph[1]) + (xsph[2] + xsph[3]), (lg[0] + lg[1]) + (lg[2] + lg[3]));
             let dv = acc + p.f_ext[i] / p.mass[i];
             let m = &s.rates[i];
+            assert_eq!(p.flags[i] & flags::CLAMPED, 0, "no clamps in the block");
+            let dx = vi + xsph * prm.xsph;
+            assert_eq!([m.dx.x, m.dx.y].map(f64::to_bits), [dx.x, dx.y].map(f64::to_bits), "dx of particle {i}");
+            let drho = -rho_i * (l[(0, 0)] + l[(1, 1)]);
+            assert_eq!(m.drho.to_bits(), drho.to_bits(), "continuity of particle {i}");
+            let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
+            let ds = s_before[i].add_scaled(&ds_before[i], 0.5 * s.dt).jaumann_rate(la, g);
+            let bits = |d: &Deviator| [d.xx, d.yy, d.zz, d.xy].map(f64::to_bits);
+            assert_eq!(bits(&m.ds), bits(&ds), "Jaumann rate of particle {i}");
             assert_eq!([m.dv.x, m.dv.y].map(f64::to_bits), [dv.x, dv.y].map(f64::to_bits), "dv of particle {i}");
             assert_eq!(m.av_power.to_bits(), (power * p.mass[i]).to_bits(), "viscous power of particle {i}");
             assert_eq!(m.as_power.to_bits(), (as_power * p.mass[i]).to_bits(), "stress power of particle {i}");
