@@ -663,8 +663,11 @@ impl Solid {
     /// are in cache) by the particle's rates: velocity gradient (with its Randles–Libersky
     /// matrix if corrected), continuity, Jaumann rate, XSPH, then the momentum equation.
     /// `f_n(w) = (W/W(Δx))^n` is given as a function of W/W(Δx), four lanes at a time.
-    /// With `store` the rows are kept in the neighbour list, otherwise each is formed in a
-    /// buffer and dropped (the same pairs and bits). Returns whether the candidates were rebuilt.
+    /// With `store` the rows are kept in the neighbour list. Otherwise the search passes only
+    /// the kept neighbours' indices and the pass forms each pair's W and F from the r² it
+    /// computes for the artificial viscosity (the same pairs and bits; with the corrected
+    /// gradient, which needs the pairs twice, each row is formed in a buffer and dropped).
+    /// Returns whether the candidates were rebuilt.
     fn pair_pass_with(&mut self, f_n: impl Fn(f64x4) -> f64x4 + Sync, store: bool) -> bool {
         let (vol, p, terms) = (&self.vol, &self.p, &self.terms);
         let half_dt = 0.5 * self.dt;
