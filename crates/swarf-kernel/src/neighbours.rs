@@ -34,61 +34,10 @@ impl Pair {
     }
 }
 
-/// One particle's row of pairs as three arrays, for passes that take four pairs at a time:
-/// pair k is (`j()[k]`, `w()[k]`, `f()[k]`). Each array is padded to a whole number of
-/// fours with copies of the last pair, so that every group of four loads whole; the padded
-/// lanes are not pairs of the row.
-#[derive(Clone, Copy, Debug)]
-pub struct Row<'a> {
-    len: usize,
-    j: &'a [u32],
-    w: &'a [f64],
-    f: &'a [f64],
-}
-
-impl<'a> Row<'a> {
-    /// The row of the first `len` entries of the arrays, which hold at least `len` rounded
-    /// up to a multiple of four.
-    #[inline]
-    fn new(len: usize, j: &'a [u32], w: &'a [f64], f: &'a [f64]) -> Self {
-        let padded = len.next_multiple_of(4);
-        Self { len, j: &j[..padded], w: &w[..padded], f: &f[..padded] }
-    }
-    /// The number of pairs (the padding left out).
-    #[inline]
-    pub fn len(&self) -> usize {
-        self.len
-    }
-    /// Whether the row holds no pair.
-    #[inline]
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-    /// The neighbours' indices, padded.
-    #[inline]
-    pub fn j(&self) -> &'a [u32] {
-        self.j
-    }
-    /// W_ij [m⁻ᵈ], padded.
-    #[inline]
-    pub fn w(&self) -> &'a [f64] {
-        self.w
-    }
-    /// F_ij [m⁻ᵈ⁻²], padded.
-    #[inline]
-    pub fn f(&self) -> &'a [f64] {
-        self.f
-    }
-    /// The pairs in order, without the padding.
-    pub fn pairs(&self) -> impl Iterator<Item = Pair> + 'a {
-        let (j, w, f) = (self.j, self.w, self.f);
-        (0..self.len).map(move |k| Pair { w: w[k], f: f[k], j: j[k] })
-    }
-}
-
 /// The neighbours of one particle without their kernel values: the candidates within the
-/// search radius, in the order of a [`Row`], padded the same way (for a pass that forms
-/// W and F itself from the r² it computes anyway).
+/// search radius, in order, padded to a whole number of fours with copies of the last (so
+/// that every group of four loads whole; the padded lanes are not neighbours). For a pass
+/// that forms W and F itself from the r² it computes anyway.
 #[derive(Clone, Copy, Debug)]
 pub struct Kept<'a> {
     len: usize,
@@ -106,10 +55,49 @@ impl<'a> Kept<'a> {
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
-    /// The neighbours' indices, padded to a whole number of fours with the last.
+    /// The neighbours' indices, padded.
     #[inline]
     pub fn j(&self) -> &'a [u32] {
         self.j
+    }
+}
+
+/// One particle's row of pairs as three arrays, for passes that take four pairs at a time:
+/// pair k is (`kept().j()[k]`, `w()[k]`, `f()[k]`), each array padded as [`Kept`] is.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    kept: Kept<'a>,
+    w: &'a [f64],
+    f: &'a [f64],
+}
+
+impl<'a> Row<'a> {
+    /// The row of the first `len` entries of the arrays, which hold at least `len` rounded
+    /// up to a multiple of four.
+    #[inline]
+    fn new(len: usize, j: &'a [u32], w: &'a [f64], f: &'a [f64]) -> Self {
+        let padded = len.next_multiple_of(4);
+        Self { kept: Kept { len, j: &j[..padded] }, w: &w[..padded], f: &f[..padded] }
+    }
+    /// The neighbours' indices and their number.
+    #[inline]
+    pub fn kept(&self) -> Kept<'a> {
+        self.kept
+    }
+    /// W_ij [m⁻ᵈ], padded.
+    #[inline]
+    pub fn w(&self) -> &'a [f64] {
+        self.w
+    }
+    /// F_ij [m⁻ᵈ⁻²], padded.
+    #[inline]
+    pub fn f(&self) -> &'a [f64] {
+        self.f
+    }
+    /// The pairs in order, without the padding.
+    pub fn pairs(&self) -> impl Iterator<Item = Pair> + 'a {
+        let (j, w, f) = (self.kept.j, self.w, self.f);
+        (0..self.kept.len).map(move |k| Pair { w: w[k], f: f[k], j: j[k] })
     }
 }
 
@@ -1153,13 +1141,11 @@ mod tests {
                     let mut rows = vec![Vec::new(); x.len()];
                     search.visit_rows(&x, &kernel, par, &mut rows, &|_, row: Row<'_>, out: &mut Vec<Pair>| {
                         *out = row.pairs().collect();
-                        assert_eq!(row.j().len(), row.len().next_multiple_of(4));
-                        let last = row.len().saturating_sub(1);
-                        for k in row.len()..row.j().len() {
-                            assert_eq!(
-                                (row.j()[k], row.w()[k], row.f()[k]),
-                                (row.j()[last], row.w()[last], row.f()[last])
-                            );
+                        let (len, j) = (row.kept().len(), row.kept().j());
+                        assert_eq!(j.len(), len.next_multiple_of(4));
+                        let last = len.saturating_sub(1);
+                        for k in len..j.len() {
+                            assert_eq!((j[k], row.w()[k], row.f()[k]), (j[last], row.w()[last], row.f()[last]));
                         }
                     });
                     let mut kept = vec![Vec::new(); x.len()];

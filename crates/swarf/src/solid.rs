@@ -790,8 +790,9 @@ impl Solid {
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
         };
-        let row_pass =
-            |i: usize, row: swarf_kernel::Row<'_>, out: &mut Rates| body(i, row.j(), row.len(), Some(row), out);
+        let row_pass = |i: usize, row: swarf_kernel::Row<'_>, out: &mut Rates| {
+            body(i, row.kept().j(), row.kept().len(), Some(row), out)
+        };
         if store {
             self.search.update_with(xh, kernel, Par::Rayon, &mut self.nl, &mut self.rates, &row_pass)
         } else {
