@@ -406,6 +406,28 @@ fn form_long<const D: usize, K: Kernel<D>>(
     }
 }
 
+/// Calls `one(buffer, i, &mut items[i])` for every `i`, each thread (each task with
+/// [`Par::Rayon`]) with a scratch buffer of its own made by `init`.
+fn for_each_with_buffer<B, U: Send>(
+    items: &mut [U],
+    par: Par,
+    init: impl Fn() -> B + Sync + Send,
+    one: impl Fn(&mut B, usize, &mut U) + Sync + Send,
+) {
+    match par {
+        Par::Seq => {
+            let mut buf = init();
+            items.iter_mut().enumerate().for_each(|(i, item)| one(&mut buf, i, item));
+        }
+        Par::Rayon => items
+            .par_iter_mut()
+            .with_min_len(GRAIN)
+            .with_max_len(TASK_LEN)
+            .enumerate()
+            .for_each_init(init, |buf, (i, item)| one(buf, i, item)),
+    }
+}
+
 /// A uniform grid of cells with the particles sorted by cell.
 #[derive(Clone, Debug)]
 struct CellGrid<const D: usize> {
@@ -689,18 +711,7 @@ impl<const D: usize> NeighbourSearch<D> {
                 });
             }
         };
-        match par {
-            Par::Seq => {
-                let mut buf = ShortRow::new();
-                items.iter_mut().enumerate().for_each(|(i, item)| one(&mut buf, i, item));
-            }
-            Par::Rayon => items
-                .par_iter_mut()
-                .with_min_len(GRAIN)
-                .with_max_len(TASK_LEN)
-                .enumerate()
-                .for_each_init(ShortRow::new, |buf, (i, item)| one(buf, i, item)),
-        }
+        for_each_with_buffer(items, par, ShortRow::new, one);
     }
 
     /// As [`visit_rows`](Self::visit_rows) without the kernel: `visit(i, kept_i, &mut
@@ -746,18 +757,7 @@ impl<const D: usize> NeighbourSearch<D> {
                 });
             }
         };
-        match par {
-            Par::Seq => {
-                let mut buf = [0; SHORT];
-                items.iter_mut().enumerate().for_each(|(i, item)| one(&mut buf, i, item));
-            }
-            Par::Rayon => items
-                .par_iter_mut()
-                .with_min_len(GRAIN)
-                .with_max_len(TASK_LEN)
-                .enumerate()
-                .for_each_init(|| [0; SHORT], |buf, (i, item)| one(buf, i, item)),
-        }
+        for_each_with_buffer(items, par, || [0u32; SHORT], one);
     }
 
     #[allow(clippy::too_many_arguments)]
