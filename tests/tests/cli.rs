@@ -65,6 +65,8 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         "steady_window_mm",
         "rake_face_temperature_chip_k",
         "rake_face_temperature_tool_k",
+        "rake_face_temperature_chip_mean_k",
+        "rake_face_temperature_tool_mean_k",
         "max_temperature_k",
         "max_plastic_strain",
         "chip_thickness_mm",
@@ -91,6 +93,12 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
     let fc = summary["fc_mean_n_per_mm"].as_f64().unwrap();
     let ft = summary["ft_mean_n_per_mm"].as_f64().unwrap();
     assert!(fc.is_finite() && fc > 0.0 && ft.is_finite() && ft > 0.0, "Fc {fc}, Ft {ft}");
+    // The steady means of the rake-face probe lie between the ambient and the hottest particle.
+    let t_max = summary["max_temperature_k"].as_f64().unwrap();
+    for key in ["rake_face_temperature_chip_mean_k", "rake_face_temperature_tool_mean_k"] {
+        let t = summary[key].as_f64().unwrap_or_else(|| panic!("{key} is {}", summary[key]));
+        assert!((300.0..=t_max).contains(&t), "{key} = {t} K, maximum {t_max} K");
+    }
     let csv = std::fs::read_to_string(out.join("forces.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm"));

@@ -30,6 +30,11 @@ pub struct Summary {
     pub rake_face_temperature_chip_k: f64,
     /// The same for the tool particles on the other side of the face \[K\].
     pub rake_face_temperature_tool_k: f64,
+    /// The chip side of the rake-face probe averaged over the force samples in the steady
+    /// window (a sample with no particle in the probe left out) \[K\].
+    pub rake_face_temperature_chip_mean_k: f64,
+    /// The tool side of the probe averaged the same way \[K\].
+    pub rake_face_temperature_tool_mean_k: f64,
     /// Chip thickness at the end: the largest distance from the rake face of a chip particle
     /// between t_u and 3 t_u up the face, plus Δx/2 \[mm\].
     pub chip_thickness_mm: f64,
@@ -325,6 +330,9 @@ struct Driver {
     deepest: f64,
     wall_before: f64,
     forces_bytes: u64,
+    /// Sums of the rake-face probe (chip side, tool side) over the steady samples.
+    probe_sum: [f64; 2],
+    probe_n: [u64; 2],
 }
 
 impl Driver {
@@ -336,6 +344,10 @@ impl Driver {
         w.u64(self.n_avg);
         w.u64(self.n_acc);
         w.u64(self.forces_bytes);
+        for k in 0..2 {
+            w.f64(self.probe_sum[k]);
+            w.u64(self.probe_n[k]);
+        }
     }
     fn restore(r: &mut crate::checkpoint::Reader) -> Result<Self, crate::checkpoint::CheckpointError> {
         let mut d = Self::default();
@@ -354,6 +366,10 @@ impl Driver {
         d.n_avg = r.u64()?;
         d.n_acc = r.u64()?;
         d.forces_bytes = r.u64()?;
+        for k in 0..2 {
+            d.probe_sum[k] = r.f64()?;
+            d.probe_n[k] = r.u64()?;
+        }
         Ok(d)
     }
 }
@@ -526,6 +542,17 @@ fn drive_in_pool(
             d.forces_bytes += row.len() as u64;
             (d.fc_acc, d.ft_acc, d.n_acc) = (0.0, 0.0, 0);
             d.next_sample += sample_dt;
+            if solid.time >= steady_from {
+                // The probe at one instant moves with the particles that cross it: its
+                // steady mean is the figure to compare between runs.
+                let probe = rake_face_probe(case, &solid, &contact);
+                for (k, t) in [probe.chip_temperature, probe.tool_temperature].into_iter().enumerate() {
+                    if t.is_finite() {
+                        d.probe_sum[k] += t;
+                        d.probe_n[k] += 1;
+                    }
+                }
+            }
             progress(&solid, solid.time / t_end);
             if opts.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every) {
                 let wall = d.wall_before;
@@ -547,6 +574,8 @@ fn drive_in_pool(
         steady_window_mm: [steady_from * vc * 1e3, solid.time * vc * 1e3],
         rake_face_temperature_chip_k: probe.chip_temperature,
         rake_face_temperature_tool_k: probe.tool_temperature,
+        rake_face_temperature_chip_mean_k: d.probe_sum[0] / d.probe_n[0] as f64,
+        rake_face_temperature_tool_mean_k: d.probe_sum[1] / d.probe_n[1] as f64,
         chip_thickness_mm: probe.chip_thickness * 1e3,
         contact_length_mm: probe.contact_length * 1e3,
         chip_height_mm: probe.chip_height * 1e3,

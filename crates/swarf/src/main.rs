@@ -128,16 +128,18 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
         }
     }
     let mut rows = vec![format!(
-        "{key},fc_mean_n_per_mm,ft_mean_n_per_mm,rake_face_temperature_chip_k,rake_face_temperature_tool_k,max_temperature_k,chip_thickness_mm,energy_imbalance_rel,wall_seconds"
+        "{key},fc_mean_n_per_mm,ft_mean_n_per_mm,rake_face_temperature_chip_mean_k,rake_face_temperature_tool_mean_k,rake_face_temperature_chip_k,rake_face_temperature_tool_k,max_temperature_k,chip_thickness_mm,energy_imbalance_rel,wall_seconds"
     )];
     for (v, c) in &variants {
         let dir = out.join(format!("{key}={v}"));
         println!("== {key} = {v} → {}", dir.display());
         match run(c, &dir, |_, _| {}) {
             Ok(s) => rows.push(format!(
-                "{v},{:.3},{:.3},{:.1},{:.1},{:.1},{:.4},{:.3e},{:.1}",
+                "{v},{:.3},{:.3},{:.1},{:.1},{:.1},{:.1},{:.1},{:.4},{:.3e},{:.1}",
                 s.fc_mean_n_per_mm,
                 s.ft_mean_n_per_mm,
+                s.rake_face_temperature_chip_mean_k,
+                s.rake_face_temperature_tool_mean_k,
                 s.rake_face_temperature_chip_k,
                 s.rake_face_temperature_tool_k,
                 s.max_temperature_k,
@@ -147,7 +149,7 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
             )),
             Err(e) => {
                 eprintln!("error: {key} = {v}: {e}");
-                rows.push(format!("{v},failed,,,,,,,"));
+                rows.push(format!("{v},failed,,,,,,,,,"));
             }
         }
     }
@@ -178,8 +180,8 @@ fn sweep_plot(out: &std::path::Path) -> Result<Vec<PathBuf>, String> {
     let wanted = [
         ("fc_mean_n_per_mm", "Fc [N/mm]"),
         ("ft_mean_n_per_mm", "Ft [N/mm]"),
-        ("rake_face_temperature_chip_k", "rake face, chip [K]"),
-        ("rake_face_temperature_tool_k", "rake face, tool [K]"),
+        ("rake_face_temperature_chip_mean_k", "rake face, chip [K]"),
+        ("rake_face_temperature_tool_mean_k", "rake face, tool [K]"),
     ];
     let mut cats = Vec::new();
     let mut forces: Vec<(String, Vec<f64>)> = wanted[..2].iter().map(|w| (w.1.to_string(), Vec::new())).collect();
@@ -196,7 +198,7 @@ fn sweep_plot(out: &std::path::Path) -> Result<Vec<PathBuf>, String> {
     let fp = out.join("comparison_forces.png");
     swarf::plot::bars(&fp, "Mean forces over the steady window", &cats, "N/mm", &forces)
         .map_err(|e| format!("{}: {e}", fp.display()))?;
-    swarf::plot::bars(&path, "Rake-face temperatures at the end", &cats, "K", &temps)
+    swarf::plot::bars(&path, "Rake-face temperatures over the steady window", &cats, "K", &temps)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(vec![fp, path])
 }
@@ -363,7 +365,10 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                 s.wall_seconds
             );
             println!(
-                "rake face: chip {:.0} K, tool {:.0} K; chip thickness {:.3} mm; deepest penetration {:.3} Δx",
+                "rake face: chip {:.0} K, tool {:.0} K over the steady window ({:.0} K, {:.0} K at the end); \
+                 chip thickness {:.3} mm; deepest penetration {:.3} Δx",
+                s.rake_face_temperature_chip_mean_k,
+                s.rake_face_temperature_tool_mean_k,
                 s.rake_face_temperature_chip_k,
                 s.rake_face_temperature_tool_k,
                 s.chip_thickness_mm,
