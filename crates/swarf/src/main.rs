@@ -127,9 +127,12 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
             Err(code) => return code,
         }
     }
-    let mut rows = vec![format!(
+    let header = format!(
         "{key},fc_mean_n_per_mm,ft_mean_n_per_mm,rake_face_temperature_chip_mean_k,rake_face_temperature_tool_mean_k,rake_face_temperature_chip_k,rake_face_temperature_tool_k,max_temperature_k,chip_thickness_mm,energy_imbalance_rel,wall_seconds"
-    )];
+    );
+    // A failed variant's row: "failed" and the rest of the header's columns left empty.
+    let failed_tail = ",".repeat(header.split(',').count() - 2);
+    let mut rows = vec![header];
     for (v, c) in &variants {
         let dir = out.join(format!("{key}={v}"));
         println!("== {key} = {v} → {}", dir.display());
@@ -149,7 +152,7 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
             )),
             Err(e) => {
                 eprintln!("error: {key} = {v}: {e}");
-                rows.push(format!("{v},failed,,,,,,,,,"));
+                rows.push(format!("{v},failed{failed_tail}"));
             }
         }
     }
