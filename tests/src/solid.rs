@@ -269,8 +269,8 @@ fn plate_run(periods: f64, artificial_stress: bool, frames: Option<&std::path::P
         tip: y,
         period,
         drift: e.drift_rel(),
-        as_work: e.artificial_stress_work / e.initial_total,
-        viscous: e.viscous / e.initial_total,
+        as_work: e.artificial_stress_work / e.initial_total(),
+        viscous: e.viscous / e.initial_total(),
         min_pair_over_dx: min_pair / dx,
         failed,
     }

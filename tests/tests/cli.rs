@@ -81,6 +81,10 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         "friction",
         "contact_length_mm",
         "chip_height_mm",
+        "mechanical_work_j_per_m",
+        "mechanical_parts_j_per_m",
+        "mechanical_residual_rel",
+        "mechanical_nonphysical_rel",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
@@ -90,6 +94,27 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 5000, "{f}: {} bytes", bytes.len());
     }
     assert!(summary["energy_imbalance_rel"].as_f64().unwrap().abs() < 0.02);
+    // The mechanical books: exactly the eight lines, which with the residual make up the
+    // tool's work.
+    let parts = summary["mechanical_parts_j_per_m"].as_object().expect("an object");
+    let mut names: Vec<&str> = parts.keys().map(|k| k.as_str()).collect();
+    names.sort_unstable();
+    let expected = [
+        "artificial_stress",
+        "artificial_viscosity",
+        "contact_spring",
+        "elastic",
+        "friction",
+        "kinetic",
+        "plastic",
+        "xsph",
+    ];
+    assert_eq!(names, expected);
+    let work = summary["mechanical_work_j_per_m"].as_f64().unwrap();
+    let sum: f64 = parts.values().map(|v| v.as_f64().unwrap()).sum();
+    let residual = summary["mechanical_residual_rel"].as_f64().unwrap();
+    assert!(work > 0.0 && ((work - sum) / work - residual).abs() < 1e-9, "work {work}, parts {sum}, {residual}");
+    assert!(residual.abs() < 0.02, "the books are off by {residual} of the work");
     let fc = summary["fc_mean_n_per_mm"].as_f64().unwrap();
     let ft = summary["ft_mean_n_per_mm"].as_f64().unwrap();
     assert!(fc.is_finite() && fc > 0.0 && ft.is_finite() && ft > 0.0, "Fc {fc}, Ft {ft}");

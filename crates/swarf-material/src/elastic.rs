@@ -33,6 +33,15 @@ impl Elastic {
     pub fn pressure(&self, rho: f64) -> f64 {
         self.bulk_modulus() / self.density * (rho - self.density)
     }
+    /// The potential of the equation of state per unit mass [J kg⁻¹],
+    /// ψ(ρ) = (K/ρ0) (ln(ρ/ρ0) + ρ0/ρ − 1), so that p = ρ² dψ/dρ: the work done on a unit
+    /// mass compressed from ρ0 to ρ. Near ρ0 it is p² / (2Kρ0) to second order.
+    #[inline]
+    pub fn pressure_energy(&self, rho: f64) -> f64 {
+        // With e = ρ/ρ0 − 1: ln(1 + e) − e/(1 + e), free of cancellation for small e.
+        let e = rho / self.density - 1.0;
+        self.bulk_modulus() / self.density * (e.ln_1p() - e / (1.0 + e))
+    }
 }
 
 #[cfg(test)]
@@ -51,5 +60,16 @@ mod tests {
         assert_eq!(e.pressure(4430.0), 0.0);
         assert!((e.pressure(4430.0 * 1.001) - k * 0.001).abs() < 1e-6 * k * 0.001);
         assert!(e.p_wave_speed() > e.sound_speed());
+        // The EOS potential: zero at ρ0, p = ρ² dψ/dρ (central difference), and p²/(2Kρ0)
+        // for a small compression.
+        assert_eq!(e.pressure_energy(4430.0), 0.0);
+        for rho in [4300.0, 4430.0 * 1.001, 4600.0] {
+            let d = 1e-4;
+            let dpsi = (e.pressure_energy(rho + d) - e.pressure_energy(rho - d)) / (2.0 * d);
+            assert!((rho * rho * dpsi / e.pressure(rho) - 1.0).abs() < 1e-6, "at {rho}");
+        }
+        let p = e.pressure(4430.0 * 1.0001);
+        let quad = p * p / (2.0 * k * 4430.0);
+        assert!((e.pressure_energy(4430.0 * 1.0001) / quad - 1.0).abs() < 1e-3);
     }
 }

@@ -69,6 +69,18 @@ pub struct Summary {
     pub friction: f64,
     /// Heat generated (plastic, frictional) and lost (surface, Dirichlet) [J/m].
     pub heat_j_per_m: [f64; 4],
+    /// The tool's work ∫ F · v_tool dt [J/m].
+    pub mechanical_work_j_per_m: f64,
+    /// Where the tool's work went [J/m]: kinetic, elastic, plastic, friction,
+    /// artificial_viscosity, artificial_stress, xsph, contact_spring (see `docs/model.md`).
+    pub mechanical_parts_j_per_m: std::collections::BTreeMap<String, f64>,
+    /// Of contact_spring, what the penalty springs still hold at the end [J/m].
+    pub contact_spring_stored_j_per_m: f64,
+    /// (work − Σ parts) / work: the books [–].
+    pub mechanical_residual_rel: f64,
+    /// Energy the numerics made (artificial stress, XSPH, the springs net of what they
+    /// hold) over the work [–].
+    pub mechanical_nonphysical_rel: f64,
     /// Set when the run stopped early.
     pub stopped: Option<String>,
 }
@@ -129,16 +141,7 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
     let shift = -0.5 * dx - geometry.rake_tangent().x;
     let geometry = ToolGeometry { edge: geometry.edge + Vector2::new(shift, 0.0), ..geometry };
     let velocity = Vector2::new(t.speed, 0.0);
-    let contact = ToolContact {
-        geometry,
-        velocity,
-        kappa: 0.1,
-        friction: case.contact.friction,
-        heat_fraction: case.contact.heat_fraction,
-        force: Vector2::zeros(),
-        max_penetration: 0.0,
-        in_contact: 0,
-    };
+    let contact = ToolContact::new(geometry, velocity, 0.1, case.contact.friction, case.contact.heat_fraction);
     let tool_x = geometry.sample(dx, Vector2::zeros());
     let top = tool_x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
     let back = tool_x.iter().map(|x| x.x).fold(f64::INFINITY, f64::min);
@@ -568,6 +571,7 @@ fn drive_in_pool(
     let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
     let a = th.audit(&solid.p);
+    let books = solid.energies().audit();
     let summary = Summary {
         fc_mean_n_per_mm: d.fc_sum / d.n_avg.max(1) as f64,
         ft_mean_n_per_mm: d.ft_sum / d.n_avg.max(1) as f64,
@@ -594,6 +598,11 @@ fn drive_in_pool(
         },
         friction: case.contact.friction,
         heat_j_per_m: [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed],
+        mechanical_work_j_per_m: books.work,
+        mechanical_parts_j_per_m: books.parts().iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+        contact_spring_stored_j_per_m: books.contact_stored,
+        mechanical_residual_rel: books.residual_rel(),
+        mechanical_nonphysical_rel: books.nonphysical_rel(),
         stopped: stopped.as_ref().map(|e| e.to_string()),
     };
     let path = out.join("summary.json");

@@ -17,5 +17,7 @@ pub mod tool;
 pub mod vtk;
 
 pub use particles::Particles;
-pub use solid::{Energies, ExternalForces, NoForces, PhaseTimes, Solid, SolidParams, StepError, StepInfo};
+pub use solid::{
+    Energies, ExternalForces, MechanicalAudit, NoForces, PhaseTimes, Solid, SolidParams, StepError, StepInfo,
+};
 pub use thermal::{RigidBody, Thermal, ThermalAudit, ThermalSetup};

@@ -383,6 +383,14 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                  Dirichlet {held:.4e} out, imbalance {:.2e}",
                 s.energy_imbalance_rel
             );
+            let parts: Vec<String> = s.mechanical_parts_j_per_m.iter().map(|(k, v)| format!("{k} {v:.4e}")).collect();
+            println!(
+                "mechanical audit [J/m]: tool work {:.4e} = {}; residual {:.2e}, made by the numerics {:.2e} of the work",
+                s.mechanical_work_j_per_m,
+                parts.join(" + "),
+                s.mechanical_residual_rel,
+                s.mechanical_nonphysical_rel
+            );
             println!("outputs in {}", out.display());
             ExitCode::SUCCESS
         }

@@ -97,40 +97,183 @@ impl SolidParams {
     }
 }
 
-/// Cumulative energies of the run, per metre of depth [J m⁻¹].
+/// The energy books of the run, per metre of depth [J m⁻¹]: the state energies, and the
+/// integrals over the run of every power the scheme exchanges. Powers are evaluated at the
+/// half step, where the rates are, and integrated with the step (`docs/model.md`,
+/// "Mechanical energy").
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Energies {
     /// Σ ½ m v².
     pub kinetic: f64,
-    /// Σ V (S:S / 4G + p² / 2K).
+    /// Σ [V S:S / 4G + m ψ(ρ)], ψ(ρ) = (K/ρ0) (ln(ρ/ρ0) + ρ0/ρ − 1) the potential of the
+    /// equation of state (p = ρ² dψ/dρ).
     pub elastic: f64,
-    /// ∫ Σ V σ_y dε_p: plastic work.
+    /// ∫ Σ V σ_y dε_p: plastic work at the returned flow stress (the heat source's basis).
     pub plastic_work: f64,
+    /// Σ V (S*:S* − S:S) / 4G over the returns: the elastic energy the radial return
+    /// removed from the trial states.
+    pub plastic_dissipation: f64,
     /// ∫ ½ Σ_ij m_i m_j Π_ij v_ij·∇W_ij dt: dissipated by artificial viscosity.
     pub viscous: f64,
-    /// ∫ Σ f_i · v_i dt: work of external forces (contact, friction, loads).
+    /// ∫ Σ f_i · v_i dt: work of the external forces (contact, friction) on the particles.
     pub external_work: f64,
     /// ∫ ½ Σ_ij (v_i − v_j) · F_ij^AS dt: work of the artificial-stress pair forces, which
     /// derive from no stored energy (Gray, Monaghan & Swift 2001).
     pub artificial_stress_work: f64,
-    /// kinetic + elastic + plastic + viscous − external work at t = 0.
-    pub initial_total: f64,
+    /// ∫ Σ f_i · v_b dt: work of the moving body (the tool) at its velocity v_b.
+    pub body_work: f64,
+    /// ∫ Σ m_i g · v_i dt: work of the uniform body force g.
+    pub load_work: f64,
+    /// −∫ Σ f_t,i · (v_i − v_b) dt: work of friction against the slip.
+    pub friction: f64,
+    /// −∫ Σ f_N,i · (ẋ_i − v_b) dt: work of the particles on the penalty springs, at the
+    /// transport velocity ẋ that moves them into and out of the body.
+    pub contact_spring: f64,
+    /// ∫ Σ f_N,i · (ẋ_i − v_i) dt: the difference between the normal contact force's work
+    /// at the transport velocity and at the velocity of the momentum equation (XSPH).
+    pub xsph: f64,
+    /// Σ |f_N|² / 2k at the last contact evaluation: the energy in the penalty springs.
+    pub contact_stored: f64,
+    /// Kinetic energy at t = 0.
+    pub initial_kinetic: f64,
+    /// Elastic energy at t = 0.
+    pub initial_elastic: f64,
 }
 
 impl Energies {
-    /// kinetic + elastic + plastic + viscous − external work − artificial-stress work:
-    /// constant for an exact integration (clamped particles do no work, their velocity
-    /// being held at zero).
+    /// Every stored value, in checkpoint order.
+    pub fn values(&self) -> [f64; 15] {
+        [
+            self.kinetic,
+            self.elastic,
+            self.plastic_work,
+            self.plastic_dissipation,
+            self.viscous,
+            self.external_work,
+            self.artificial_stress_work,
+            self.body_work,
+            self.load_work,
+            self.friction,
+            self.contact_spring,
+            self.xsph,
+            self.contact_stored,
+            self.initial_kinetic,
+            self.initial_elastic,
+        ]
+    }
+    /// Every value, mutable, in the order of [`values`](Self::values).
+    pub fn values_mut(&mut self) -> [&mut f64; 15] {
+        [
+            &mut self.kinetic,
+            &mut self.elastic,
+            &mut self.plastic_work,
+            &mut self.plastic_dissipation,
+            &mut self.viscous,
+            &mut self.external_work,
+            &mut self.artificial_stress_work,
+            &mut self.body_work,
+            &mut self.load_work,
+            &mut self.friction,
+            &mut self.contact_spring,
+            &mut self.xsph,
+            &mut self.contact_stored,
+            &mut self.initial_kinetic,
+            &mut self.initial_elastic,
+        ]
+    }
+    /// kinetic + elastic + plastic dissipation + viscous − external work − load work −
+    /// artificial-stress work: constant for an exact integration (clamped particles do no
+    /// work, their velocity being held at zero).
     pub fn total(&self) -> f64 {
-        self.kinetic + self.elastic + self.plastic_work + self.viscous
+        self.kinetic + self.elastic + self.plastic_dissipation + self.viscous
             - self.external_work
+            - self.load_work
             - self.artificial_stress_work
     }
+    /// The total at t = 0.
+    pub fn initial_total(&self) -> f64 {
+        self.initial_kinetic + self.initial_elastic
+    }
     /// (total − initial total) / scale, with scale the larger of the initial total and
-    /// the energy that went through the system.
+    /// the work of the external forces and loads.
     pub fn drift_rel(&self) -> f64 {
-        let scale = self.initial_total.abs().max(self.external_work.abs()).max(f64::MIN_POSITIVE);
-        (self.total() - self.initial_total) / scale
+        let input = self.external_work.abs() + self.load_work.abs();
+        let scale = self.initial_total().abs().max(input).max(f64::MIN_POSITIVE);
+        (self.total() - self.initial_total()) / scale
+    }
+    /// The mechanical books: where the work of the body and the loads went.
+    pub fn audit(&self) -> MechanicalAudit {
+        MechanicalAudit {
+            work: self.body_work + self.load_work,
+            kinetic: self.kinetic - self.initial_kinetic,
+            elastic: self.elastic - self.initial_elastic,
+            plastic: self.plastic_dissipation,
+            friction: self.friction,
+            artificial_viscosity: self.viscous,
+            artificial_stress: -self.artificial_stress_work,
+            xsph: self.xsph,
+            contact_spring: self.contact_spring,
+            contact_stored: self.contact_stored,
+        }
+    }
+}
+
+/// The mechanical audit of a run [J m⁻¹]: the work put in, and each line it went to. A
+/// line is the energy that went into it; a negative line gave energy to the particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct MechanicalAudit {
+    /// ∫ F · v_b dt of the body plus the work of the loads.
+    pub work: f64,
+    /// Kinetic energy now less at t = 0.
+    pub kinetic: f64,
+    /// Elastic energy now less at t = 0.
+    pub elastic: f64,
+    /// Dissipated by the radial return.
+    pub plastic: f64,
+    /// Work against friction.
+    pub friction: f64,
+    /// Dissipated by artificial viscosity.
+    pub artificial_viscosity: f64,
+    /// Taken by the artificial-stress forces (negative: they gave energy).
+    pub artificial_stress: f64,
+    /// The contact's work at the momentum velocity less at the transport velocity.
+    pub xsph: f64,
+    /// Work into the penalty springs.
+    pub contact_spring: f64,
+    /// Of which still stored in the springs at the end.
+    pub contact_stored: f64,
+}
+
+impl MechanicalAudit {
+    /// The lines, as (name, J m⁻¹), in the order of `summary.json`.
+    pub fn parts(&self) -> [(&'static str, f64); 8] {
+        [
+            ("kinetic", self.kinetic),
+            ("elastic", self.elastic),
+            ("plastic", self.plastic),
+            ("friction", self.friction),
+            ("artificial_viscosity", self.artificial_viscosity),
+            ("artificial_stress", self.artificial_stress),
+            ("xsph", self.xsph),
+            ("contact_spring", self.contact_spring),
+        ]
+    }
+    /// Work less the sum of the lines.
+    pub fn residual(&self) -> f64 {
+        self.work - self.parts().iter().map(|p| p.1).sum::<f64>()
+    }
+    /// [`residual`](Self::residual) over the work [–].
+    pub fn residual_rel(&self) -> f64 {
+        self.residual() / self.work
+    }
+    /// The energy the numerics made: what the artificial stress, XSPH and the penalty
+    /// springs (net of what they still hold) gave to the particles.
+    pub fn nonphysical(&self) -> f64 {
+        -(self.artificial_stress + self.xsph + (self.contact_spring - self.contact_stored))
+    }
+    /// [`nonphysical`](Self::nonphysical) over the work [–].
+    pub fn nonphysical_rel(&self) -> f64 {
+        self.nonphysical() / self.work
     }
 }
 
@@ -225,12 +368,22 @@ pub struct StepInfo {
     pub rebuilt: bool,
 }
 
-/// Forces from outside the SPH body (a tool, loads), evaluated at the half step.
+/// Forces from outside the SPH body (a moving rigid body in contact), evaluated at the
+/// half step.
 pub trait ExternalForces {
-    /// Writes the force on every particle into `f` [N m⁻¹] from the half-step positions
-    /// and velocities at time `t` \[s\] with step `dt` \[s\]; `state` gives access to the
-    /// particle arrays (friction memory, masses).
+    /// Writes the force on every particle into `state.f_ext` [N m⁻¹], and its tangential
+    /// (friction) part into `state.f_fric`, from the half-step positions and velocities at
+    /// time `t` \[s\] with step `dt` \[s\]; `state` gives access to the particle arrays
+    /// (friction memory, masses).
     fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles);
+    /// The velocity of the body that exerts the forces [m s⁻¹], for the work it does.
+    fn body_velocity(&self) -> Vector2<f64> {
+        Vector2::zeros()
+    }
+    /// The energy stored in the contact's penalty springs at the last evaluation [J m⁻¹].
+    fn stored_energy(&self) -> f64 {
+        0.0
+    }
 }
 
 /// No external forces.
@@ -239,6 +392,7 @@ pub struct NoForces;
 impl ExternalForces for NoForces {
     fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles) {
         state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
+        state.f_fric.iter_mut().for_each(|f| *f = Vector2::zeros());
     }
 }
 
@@ -329,6 +483,8 @@ pub struct Solid {
     energy: Energies,
     /// Adiabatic heating (ρ c_p dT = χ σ_y dε_p) when no thermal model is coupled.
     pub adiabatic: bool,
+    /// A uniform body force per unit mass g [m s⁻²] on every particle (zero by default).
+    pub body_force: Vector2<f64>,
     /// The coupled heat equation, if any (see [`Solid::with_thermal`]).
     pub thermal: Option<crate::thermal::Thermal>,
     thermal_flows: (f64, f64),
@@ -347,7 +503,9 @@ pub struct Solid {
     rhoh: Vec<f64>,
     rates: Vec<Rates>,
     terms: Vec<StressTerms>,
-    plastic_power: Vec<f64>,
+    /// Per particle, the plastic power per unit mass σ_y ε̇_p / ρ and the return's
+    /// dissipation rate per unit mass [W kg⁻¹] of the last step.
+    plastic_power: Vec<[f64; 2]>,
     /// Per particle after the integration: 0, [`RETURN_FAILED`] or [`UNSTABLE`].
     failed: Vec<u8>,
     /// Each particle's hardening factor and thermal floor (a cache: it changes no result).
@@ -379,7 +537,7 @@ impl Solid {
             rhoh: p.rho.clone(),
             rates: vec![Rates::default(); n],
             terms: vec![StressTerms::default(); n],
-            plastic_power: vec![0.0; n],
+            plastic_power: vec![[0.0; 2]; n],
             failed: vec![0; n],
             hardening: vec![HardeningCache::default(); n],
             p,
@@ -390,6 +548,7 @@ impl Solid {
             dt,
             energy: Energies::default(),
             adiabatic: true,
+            body_force: Vector2::zeros(),
             thermal: None,
             thermal_flows: (0.0, 0.0),
             conduction_every: 1,
@@ -400,7 +559,8 @@ impl Solid {
         s.terms = (0..n).map(|i| StressTerms::of(el, eps_a, p.x[i], p.v[i], p.rho[i], &p.s[i])).collect();
         // The pairs are stored: a thermal model coupled next starts from them.
         s.rates(&mut NoForces, 0.0, &mut std::time::Instant::now(), true);
-        s.energy.initial_total = s.energies().total();
+        let e = s.energies();
+        (s.energy.initial_kinetic, s.energy.initial_elastic) = (e.kinetic, e.elastic);
         s
     }
 
@@ -441,16 +601,7 @@ impl Solid {
         w.f64(self.time);
         w.u64(self.step);
         w.f64(self.dt);
-        let e = self.energies();
-        for v in [
-            e.kinetic,
-            e.elastic,
-            e.plastic_work,
-            e.viscous,
-            e.external_work,
-            e.artificial_stress_work,
-            e.initial_total,
-        ] {
+        for v in self.energies().values() {
             w.f64(v);
         }
         w.f64(self.thermal_flows.0);
@@ -483,16 +634,7 @@ impl Solid {
         self.dt = r.f64()?;
         // The kinetic and elastic energy are read back for the format's sake; `energies`
         // forms them from the restored state.
-        let e = &mut self.energy;
-        for v in [
-            &mut e.kinetic,
-            &mut e.elastic,
-            &mut e.plastic_work,
-            &mut e.viscous,
-            &mut e.external_work,
-            &mut e.artificial_stress_work,
-            &mut e.initial_total,
-        ] {
+        for v in self.energy.values_mut() {
             *v = r.f64()?;
         }
         self.thermal_flows = (r.f64()?, r.f64()?);
@@ -586,7 +728,8 @@ impl Solid {
         plastic?;
         self.step += 1;
         self.time += dt;
-        self.accumulate_energies(dt);
+        self.energy.contact_stored = ext.stored_energy();
+        self.accumulate_energies(dt, ext.body_velocity());
         let watch = self.watchdog();
         lap(&mut clock, &mut self.times.diagnostics);
         watch?;
@@ -678,6 +821,7 @@ impl Solid {
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
+        let (load, loaded) = (self.body_force, self.body_force != Vector2::zeros());
         let xh = &self.xh;
         let kernel = &self.kernel;
         // Particle i's neighbours `js` (`len` of them, padded to fours), with their W and F
@@ -787,6 +931,9 @@ impl Solid {
 
             out.dx = if p.flags[i] & flags::CLAMPED != 0 { Vector2::zeros() } else { vi + xsph * prm.xsph };
             out.dv = acc + p.f_ext[i] / p.mass[i];
+            if loaded {
+                out.dv += load;
+            }
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
         };
@@ -850,6 +997,7 @@ impl Solid {
                 }
                 *failed = 0;
                 if plastic {
+                    let trial = *s;
                     match radial_return_cached(*s, *eps, *temp, dt, g, &jc, *rate, cache) {
                         Ok(r) => {
                             *s = s.scaled(r.scale);
@@ -858,7 +1006,10 @@ impl Solid {
                             // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
                             let w = r.flow_stress * r.eps_dot;
                             *q = chi * w;
-                            *power = w / *rho;
+                            // The energy the return took from the trial deviator S*:
+                            // (S*:S* − S:S) / 4G, per unit volume.
+                            let removed = trial.energy_density(g) * (1.0 - r.scale * r.scale);
+                            *power = [w / *rho, removed / (dt * *rho)];
                             *temp += heat_scale * r.flow_stress * r.d_eps_p / *rho;
                         }
                         // The trial state is kept, so the error can be reproduced below.
@@ -888,30 +1039,56 @@ impl Solid {
     /// a tree fixed by the particle count, and the integrals of the run so far.
     pub fn energies(&self) -> Energies {
         let el = self.material.elastic;
-        let (g, k) = (el.shear_modulus(), el.bulk_modulus());
+        let g = el.shear_modulus();
         let p = &self.p;
         let [kinetic, elastic] = fixed_sum(p.len(), Par::Rayon, |i| {
-            let pr = el.pressure(p.rho[i]);
             [
                 0.5 * p.mass[i] * p.v[i].norm_squared(),
-                p.mass[i] / p.rho[i] * (p.s[i].energy_density(g) + pr * pr / (2.0 * k)),
+                p.mass[i] / p.rho[i] * p.s[i].energy_density(g) + p.mass[i] * el.pressure_energy(p.rho[i]),
             ]
         });
         Energies { kinetic, elastic, ..self.energy }
     }
 
-    /// Adds the step's dissipation and work to the energy integrals.
-    fn accumulate_energies(&mut self, dt: f64) {
-        let (p, rates, pp, vh) = (&self.p, &self.rates, &self.plastic_power, &self.vh);
+    /// Adds the step's dissipation and work to the energy integrals; `vb` is the velocity
+    /// of the body that exerts the external forces.
+    fn accumulate_energies(&mut self, dt: f64, vb: Vector2<f64>) {
+        let (p, rates, pp, vh, g) = (&self.p, &self.rates, &self.plastic_power, &self.vh, self.body_force);
         // One pass, summed over a tree fixed by the particle count (the same bits on any
         // number of threads).
-        let [viscous, plastic, external, art] = fixed_sum(p.len(), Par::Rayon, |i| {
-            [rates[i].av_power, pp[i] * p.mass[i], p.f_ext[i].dot(&vh[i]), rates[i].as_power]
+        let sums = fixed_sum(p.len(), Par::Rayon, |i| {
+            let (f, f_t) = (p.f_ext[i], p.f_fric[i]);
+            let f_n = f - f_t;
+            let (v, xdot) = (vh[i], rates[i].dx);
+            [
+                rates[i].av_power,
+                pp[i][0] * p.mass[i],
+                pp[i][1] * p.mass[i],
+                f.dot(&v),
+                rates[i].as_power,
+                f.dot(&vb),
+                p.mass[i] * g.dot(&v),
+                -f_t.dot(&(v - vb)),
+                -f_n.dot(&(xdot - vb)),
+                f_n.dot(&(xdot - v)),
+            ]
         });
-        self.energy.viscous += viscous * dt;
-        self.energy.plastic_work += plastic * dt;
-        self.energy.external_work += external * dt;
-        self.energy.artificial_stress_work += art * dt;
+        let e = &mut self.energy;
+        let lines = [
+            &mut e.viscous,
+            &mut e.plastic_work,
+            &mut e.plastic_dissipation,
+            &mut e.external_work,
+            &mut e.artificial_stress_work,
+            &mut e.body_work,
+            &mut e.load_work,
+            &mut e.friction,
+            &mut e.contact_spring,
+            &mut e.xsph,
+        ];
+        for (line, power) in lines.into_iter().zip(sums) {
+            *line += power * dt;
+        }
     }
 
     /// The first particle the integration found non-finite, too dense or too light, or

@@ -29,6 +29,44 @@ pub struct ToolGeometry {
     pub edge: Vector2<f64>,
 }
 
+/// A feature of the tool outline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Feature {
+    /// The rake face.
+    Rake = 1,
+    /// The edge arc between rake and flank.
+    Edge = 2,
+    /// The flank face.
+    Flank = 3,
+    /// The face closing the rake face at the top of the tool.
+    Top = 4,
+    /// The face closing the flank face at the back of the tool.
+    Back = 5,
+}
+
+impl Feature {
+    /// The faces of [`ToolGeometry::faces`], in order.
+    const FACES: [Feature; 4] = [Feature::Rake, Feature::Flank, Feature::Top, Feature::Back];
+
+    /// The feature of a [`Particles::contact`] code (0: not in contact).
+    pub fn of_code(code: u8) -> Option<Feature> {
+        match code & CONTACT_FEATURE {
+            1 => Some(Feature::Rake),
+            2 => Some(Feature::Edge),
+            3 => Some(Feature::Flank),
+            4 => Some(Feature::Top),
+            5 => Some(Feature::Back),
+            _ => None,
+        }
+    }
+}
+
+/// The bits of [`Particles::contact`] that hold the [`Feature`] touched (0: none).
+pub const CONTACT_FEATURE: u8 = 0x0f;
+/// The bit of [`Particles::contact`] set while the contact slips (friction on the cone).
+pub const CONTACT_SLIPPING: u8 = 0x80;
+
 /// The nearest feature of the tool outline to a point inside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Penetration {
@@ -36,6 +74,8 @@ pub struct Penetration {
     pub gap: f64,
     /// Outward unit normal of the nearest feature.
     pub normal: Vector2<f64>,
+    /// Which feature.
+    pub feature: Feature,
 }
 
 /// A tool outline ready for point tests (see [`ToolGeometry::outline`]).
@@ -55,14 +95,14 @@ impl Outline {
     /// As [`ToolGeometry::penetration`].
     #[inline]
     pub fn penetration(&self, p: Vector2<f64>) -> Option<Penetration> {
-        let mut worst = (f64::NEG_INFINITY, Vector2::zeros());
-        for (q, n) in self.faces {
+        let mut worst = (f64::NEG_INFINITY, Vector2::zeros(), Feature::Rake);
+        for ((q, n), feature) in self.faces.into_iter().zip(Feature::FACES) {
             let s = (p - q).dot(&n);
             if s >= 0.0 {
                 return None;
             }
             if s > worst.0 {
-                worst = (s, n);
+                worst = (s, n, feature);
             }
         }
         // Below the rake tangent point and before the flank tangent point, the rounded edge
@@ -77,9 +117,9 @@ impl Outline {
                 return None;
             }
             let normal = if r > 0.0 { d / r } else { self.corner_normal };
-            return Some(Penetration { gap, normal });
+            return Some(Penetration { gap, normal, feature: Feature::Edge });
         }
-        Some(Penetration { gap: worst.0, normal: worst.1 })
+        Some(Penetration { gap: worst.0, normal: worst.1, feature: worst.2 })
     }
 }
 
@@ -188,9 +228,26 @@ pub struct ToolContact {
     pub max_penetration: f64,
     /// Particles in contact at the last evaluation.
     pub in_contact: usize,
+    /// Energy in the penalty springs at the last evaluation [J m⁻¹].
+    pub stored: f64,
 }
 
 impl ToolContact {
+    /// A contact that has not been evaluated yet.
+    pub fn new(geometry: ToolGeometry, velocity: Vector2<f64>, kappa: f64, friction: f64, heat_fraction: f64) -> Self {
+        Self {
+            geometry,
+            velocity,
+            kappa,
+            friction,
+            heat_fraction,
+            force: Vector2::zeros(),
+            max_penetration: 0.0,
+            in_contact: 0,
+            stored: 0.0,
+        }
+    }
+
     /// The tool's displacement at time `t` \[m\].
     pub fn displacement(&self, t: f64) -> Vector2<f64> {
         self.velocity * t
@@ -238,15 +295,28 @@ impl ExternalForces for ToolContact {
         // Sums in index order: the same bits on any number of threads.
         let mut force = Vector2::zeros();
         let mut count = 0;
-        for f in &state.f_ext {
+        let mut stored = 0.0;
+        for (i, f) in state.f_ext.iter().enumerate() {
             if *f != Vector2::zeros() {
                 force -= f;
                 count += 1;
+                // The spring's energy |f_N|² / 2k with k = κ m / Δt².
+                let f_n = f - state.f_fric[i];
+                stored += f_n.norm_squared() * dt * dt / (2.0 * kappa * mass[i]);
             }
         }
         self.force = force;
         self.max_penetration = deepest;
         self.in_contact = count;
+        self.stored = stored;
+    }
+
+    fn body_velocity(&self) -> Vector2<f64> {
+        self.velocity
+    }
+
+    fn stored_energy(&self) -> f64 {
+        self.stored
     }
 }
 
@@ -305,16 +375,7 @@ mod tests {
     #[test]
     fn contact_pushes_out_and_friction_opposes_slip() {
         let g = tool();
-        let mut c = ToolContact {
-            geometry: g,
-            velocity: Vector2::new(5.0, 0.0),
-            kappa: 0.1,
-            friction: 0.35,
-            heat_fraction: 1.0,
-            force: Vector2::zeros(),
-            max_penetration: 0.0,
-            in_contact: 0,
-        };
+        let mut c = ToolContact::new(g, Vector2::new(5.0, 0.0), 0.1, 0.35, 1.0);
         let mut p = Particles::default();
         let dx = 7.5e-6;
         // A shallow penetration of 1 nm, so that the Coulomb limit μ f_N is below the stick
