@@ -85,6 +85,14 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         "mechanical_parts_j_per_m",
         "mechanical_residual_rel",
         "mechanical_nonphysical_rel",
+        "fc_rake_normal_mean_n_per_mm",
+        "ft_other_mean_n_per_mm",
+        "rake_friction_ratio",
+        "rake_slip_fraction",
+        "mean_contact_episode_steps",
+        "rake_stick_tangential_speed_m_per_s",
+        "rake_friction_bound_n_per_mm",
+        "sticking_length_mm",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
@@ -126,9 +134,44 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
     }
     let csv = std::fs::read_to_string(out.join("forces.csv")).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm"));
+    assert_eq!(
+        lines.next(),
+        Some(
+            "time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm,fc_rake_normal,fc_rake_friction,fc_edge,fc_flank,\
+             fc_other,ft_rake_normal,ft_rake_friction,ft_edge,ft_flank,ft_other"
+        )
+    );
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    assert!(rows.len() > 10 && rows.iter().all(|r| r.len() == 4 && r.iter().all(|v| v.is_finite())));
+    assert!(rows.len() > 10 && rows.iter().all(|r| r.len() == 14 && r.iter().all(|v| v.is_finite())));
+    // The split by feature adds up to the totals, row by row and in the steady means.
+    for r in &rows {
+        let scale = r[2].abs().max(r[3].abs()).max(1e-300);
+        assert!((r[4..9].iter().sum::<f64>() - r[2]).abs() < 1e-5 * scale, "Fc split {r:?}");
+        assert!((r[9..14].iter().sum::<f64>() - r[3]).abs() < 1e-5 * scale, "Ft split {r:?}");
+    }
+    for f in ["fc", "ft"] {
+        let parts: f64 = ["rake_normal", "rake_friction", "edge", "flank", "other"]
+            .iter()
+            .map(|k| summary[format!("{f}_{k}_mean_n_per_mm")].as_f64().unwrap())
+            .sum();
+        let total = summary[format!("{f}_mean_n_per_mm")].as_f64().unwrap();
+        assert!((parts - total).abs() < 1e-9 * total.abs(), "{f}: parts {parts}, total {total}");
+    }
+    // The rake-face statistics are numbers in their ranges.
+    let ratio = summary["rake_friction_ratio"].as_f64().unwrap();
+    let mu = summary["friction"].as_f64().unwrap();
+    assert!(ratio > 0.0 && ratio <= mu * (1.0 + 1e-12), "friction/normal {ratio} at μ = {mu}");
+    let slip = summary["rake_slip_fraction"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&slip), "slip fraction {slip}");
+    assert!(summary["mean_contact_episode_steps"].as_f64().unwrap() >= 1.0);
+    assert!(summary["rake_friction_bound_n_per_mm"].as_f64().unwrap() > 0.0);
+    assert!(summary["rake_stick_tangential_speed_m_per_s"].as_f64().unwrap() >= 0.0);
+    assert!(summary["sticking_length_mm"].as_f64().unwrap() >= 0.0);
+    let rake = std::fs::read_to_string(out.join("rake.csv")).unwrap();
+    let mut lines = rake.lines();
+    assert_eq!(lines.next(), Some("time_s,s_mm,normal_traction_mpa,shear_traction_mpa,contacts,slip_fraction"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert!(!rows.is_empty() && rows.iter().all(|r| r.len() == 6 && r[2] > 0.0 && r[3] >= 0.0));
     let back = Case::load(&out.join("case.toml"), &[]).unwrap();
     assert_eq!(back.workpiece.particles_over_height, 6);
     let _ = std::fs::remove_dir_all(&out);

@@ -90,6 +90,7 @@ fn killed_and_resumed_equals_uninterrupted() {
     let out = Command::new(&exe).arg("resume").arg(&b).output().expect("resume runs");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
+    assert_eq!(std::fs::read(a.join("rake.csv")).unwrap(), std::fs::read(b.join("rake.csv")).unwrap());
     let (fa, fb) = (frames(&a), frames(&b));
     assert_eq!(fa.len(), fb.len());
     for (x, y) in fa.iter().zip(&fb) {
@@ -133,9 +134,9 @@ fn an_unstable_run_stops_with_exit_3_and_keeps_its_files() {
     assert!(!frames(&d).is_empty(), "no frame left");
     let pvd = std::fs::read_to_string(d.join("cut.pvd")).unwrap();
     assert!(pvd.contains("</VTKFile>"), "the series is not valid: {pvd}");
-    // Every force row is complete.
+    // Every force row is complete: time, cut length, the two totals and the ten parts.
     for line in std::fs::read_to_string(d.join("forces.csv")).unwrap().lines().skip(1) {
-        assert_eq!(line.split(',').filter(|v| v.parse::<f64>().is_ok()).count(), 4, "{line}");
+        assert_eq!(line.split(',').filter(|v| v.parse::<f64>().is_ok()).count(), 14, "{line}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }

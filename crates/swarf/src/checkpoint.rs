@@ -103,6 +103,17 @@ impl Stored for u32 {
     }
 }
 
+impl Stored for i32 {
+    fn put(&self, w: &mut Writer) {
+        // Two's complement in the low 32 bits.
+        w.u64(u64::from(*self as u32));
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        let v = r.u64()?;
+        u32::try_from(v).map(|u| u as i32).map_err(|_| r.error(&format!("{v} is not a 32-bit value")))
+    }
+}
+
 impl Stored for u8 {
     fn put(&self, w: &mut Writer) {
         w.u64(u64::from(*self));

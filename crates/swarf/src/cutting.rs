@@ -13,7 +13,7 @@ use crate::case::{Case, ModelName};
 use crate::particles::{Particles, flags};
 use crate::solid::{Solid, SolidParams, StepError};
 use crate::thermal::{RigidBody, ThermalSetup};
-use crate::tool::{ToolContact, ToolGeometry};
+use crate::tool::{CONTACT_SLIPPING, ContactStep, Feature, ToolContact, ToolGeometry};
 use crate::vtk::{Field, VtuSeries, write_atomic};
 
 /// The numbers a run reports.
@@ -23,6 +23,24 @@ pub struct Summary {
     pub fc_mean_n_per_mm: f64,
     /// Mean thrust force over the steady window [N/mm].
     pub ft_mean_n_per_mm: f64,
+    /// The steady means of the split by feature, keyed `fc_rake_normal_mean_n_per_mm` …
+    /// `ft_other_mean_n_per_mm` [N/mm]: they sum to the totals.
+    #[serde(flatten)]
+    pub force_split_mean_n_per_mm: std::collections::BTreeMap<String, f64>,
+    /// Σ|f_t| / Σ|f_N| over the rake contacts of the steady window [–].
+    pub rake_friction_ratio: f64,
+    /// The fraction of rake contacts slipping over the steady window [–].
+    pub rake_slip_fraction: f64,
+    /// The mean length of the contact episodes that ended in the steady window [steps].
+    pub mean_contact_episode_steps: f64,
+    /// The mean slip speed the law saw at the rake contacts it held sticking [m/s].
+    pub rake_stick_tangential_speed_m_per_s: f64,
+    /// Steady mean of Σ min(μ|f_N|, k w) over the rake contacts, k = σ_y/√3 at each
+    /// particle's state and w = sqrt(m/ρ) [N/mm].
+    pub rake_friction_bound_n_per_mm: f64,
+    /// From the edge, how far along the rake face the contacts stick (at least half of
+    /// them in every bin of Δx) over the steady window [mm].
+    pub sticking_length_mm: f64,
     /// The steady window [mm of cut].
     pub steady_window_mm: [f64; 2],
     /// Mean temperature of the workpiece particles in the rake-face probe (along the rake
@@ -85,6 +103,13 @@ pub struct Summary {
     pub stopped: Option<String>,
 }
 
+/// a += b, entry by entry.
+fn add<const N: usize>(a: &mut [f64; N], b: &[f64; N]) {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
+    }
+}
+
 /// The material of the case's workpiece.
 pub fn material(case: &Case) -> Material {
     let m = &case.workpiece.material;
@@ -141,7 +166,8 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
     let shift = -0.5 * dx - geometry.rake_tangent().x;
     let geometry = ToolGeometry { edge: geometry.edge + Vector2::new(shift, 0.0), ..geometry };
     let velocity = Vector2::new(t.speed, 0.0);
-    let contact = ToolContact::new(geometry, velocity, 0.1, case.contact.friction, case.contact.heat_fraction);
+    let contact =
+        ToolContact::new(geometry, velocity, 0.1, case.contact.friction, case.contact.heat_fraction, mat.johnson_cook);
     let tool_x = geometry.sample(dx, Vector2::zeros());
     let top = tool_x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
     let back = tool_x.iter().map(|x| x.x).fold(f64::INFINITY, f64::min);
@@ -319,62 +345,197 @@ pub fn checkpoint_path(out: &Path) -> PathBuf {
     out.join("checkpoint.bin")
 }
 
+/// The columns of forces.csv after time and cut length, in N/mm: the totals, then the
+/// split by feature (cutting force, then thrust).
+pub const FORCE_COLUMNS: [&str; 12] = [
+    "fc_n_per_mm",
+    "ft_n_per_mm",
+    "fc_rake_normal",
+    "fc_rake_friction",
+    "fc_edge",
+    "fc_flank",
+    "fc_other",
+    "ft_rake_normal",
+    "ft_rake_friction",
+    "ft_edge",
+    "ft_flank",
+    "ft_other",
+];
+
+/// The forces of one step in the order of [`FORCE_COLUMNS`] [N/mm]: F_c = −F_x and
+/// F_t = F_y of the force F of the workpiece on the tool.
+fn force_row(contact: &ToolContact) -> [f64; 12] {
+    let c = &contact.last;
+    let parts = [c.rake_normal, c.rake_friction, c.edge, c.flank, c.other];
+    let mut row = [0.0; 12];
+    row[0] = -contact.force.x * 1e-3;
+    row[1] = contact.force.y * 1e-3;
+    for (k, f) in parts.iter().enumerate() {
+        row[2 + k] = -f.x * 1e-3;
+        row[7 + k] = f.y * 1e-3;
+    }
+    row
+}
+
+/// The contact statistics of one step, summed over the steady window: rake contacts,
+/// slipping ones, Σ|f_N|, Σ|f_t|, Σ min(μ|f_N|, k w), Σ|v_t| of the sticking ones, ended
+/// episodes and their steps.
+fn contact_stats(c: &ContactStep) -> [f64; 8] {
+    [
+        c.rake_contacts as f64,
+        c.rake_slipping as f64,
+        c.rake_normal_sum,
+        c.rake_friction_sum,
+        c.rake_bound_sum,
+        c.rake_stick_speed_sum,
+        c.episodes_ended as f64,
+        c.episode_steps_ended as f64,
+    ]
+}
+
+/// Per bin of the rake face (width Δx from the edge): Σ|f_N|, Σ|f_t| [N m⁻¹], contacts and
+/// slipping contacts, summed over steps.
+type RakeBin = [f64; 4];
+
 /// The driver's own state between steps: sampling clocks and running sums.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Driver {
     next_frame: f64,
     next_sample: f64,
-    fc_sum: f64,
-    ft_sum: f64,
+    /// Steady-window sums of the force row.
+    force_sum: [f64; 12],
     n_avg: u64,
-    fc_acc: f64,
-    ft_acc: f64,
+    /// Sums of the force row since the last sample.
+    force_acc: [f64; 12],
     n_acc: u64,
     deepest: f64,
     wall_before: f64,
     forces_bytes: u64,
+    rake_bytes: u64,
     /// Sums of the rake-face probe (chip side, tool side) over the steady samples.
     probe_sum: [f64; 2],
     probe_n: [u64; 2],
+    /// Steady-window sums of [`contact_stats`].
+    stats_sum: [f64; 8],
+    /// The rake-face profile since the last frame, and over the steady window.
+    rake_frame: Vec<RakeBin>,
+    rake_steady: Vec<RakeBin>,
+    rake_steps: [u64; 2],
 }
 
 impl Driver {
+    fn new(bins: usize) -> Self {
+        Self { rake_frame: vec![[0.0; 4]; bins], rake_steady: vec![[0.0; 4]; bins], ..Self::default() }
+    }
     fn save(&self, w: &mut crate::checkpoint::Writer) {
-        for v in [self.next_frame, self.next_sample, self.fc_sum, self.ft_sum, self.fc_acc, self.ft_acc, self.deepest] {
+        for v in [self.next_frame, self.next_sample, self.deepest, self.wall_before] {
             w.f64(v);
         }
-        w.f64(self.wall_before);
-        w.u64(self.n_avg);
-        w.u64(self.n_acc);
-        w.u64(self.forces_bytes);
+        for v in [self.n_avg, self.n_acc, self.forces_bytes, self.rake_bytes, self.rake_steps[0], self.rake_steps[1]] {
+            w.u64(v);
+        }
         for k in 0..2 {
             w.f64(self.probe_sum[k]);
             w.u64(self.probe_n[k]);
         }
+        w.slice(&self.force_sum);
+        w.slice(&self.force_acc);
+        w.slice(&self.stats_sum);
+        w.slice(&self.rake_frame.concat());
+        w.slice(&self.rake_steady.concat());
     }
-    fn restore(r: &mut crate::checkpoint::Reader) -> Result<Self, crate::checkpoint::CheckpointError> {
-        let mut d = Self::default();
-        for v in [
-            &mut d.next_frame,
-            &mut d.next_sample,
-            &mut d.fc_sum,
-            &mut d.ft_sum,
-            &mut d.fc_acc,
-            &mut d.ft_acc,
-            &mut d.deepest,
-            &mut d.wall_before,
-        ] {
+    fn restore(r: &mut crate::checkpoint::Reader, bins: usize) -> Result<Self, crate::checkpoint::CheckpointError> {
+        let mut d = Self::new(bins);
+        for v in [&mut d.next_frame, &mut d.next_sample, &mut d.deepest, &mut d.wall_before] {
             *v = r.f64()?;
         }
-        d.n_avg = r.u64()?;
-        d.n_acc = r.u64()?;
-        d.forces_bytes = r.u64()?;
+        for v in [&mut d.n_avg, &mut d.n_acc, &mut d.forces_bytes, &mut d.rake_bytes] {
+            *v = r.u64()?;
+        }
+        d.rake_steps = [r.u64()?, r.u64()?];
         for k in 0..2 {
             d.probe_sum[k] = r.f64()?;
             d.probe_n[k] = r.u64()?;
         }
+        r.slice_into(&mut d.force_sum, "force_sum")?;
+        r.slice_into(&mut d.force_acc, "force_acc")?;
+        r.slice_into(&mut d.stats_sum, "stats_sum")?;
+        let mut flat = vec![0.0; 4 * bins];
+        r.slice_into(&mut flat, "rake_frame")?;
+        d.rake_frame = flat.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+        r.slice_into(&mut flat, "rake_steady")?;
+        d.rake_steady = flat.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
         Ok(d)
     }
+
+    /// Adds the rake contacts of the step to both profiles.
+    fn add_rake_profile(&mut self, solid: &Solid, contact: &ToolContact, dx: f64, steady: bool) {
+        let g = &contact.geometry;
+        let origin = g.rake_tangent() + contact.displacement(solid.time);
+        let d_r = g.rake_direction();
+        let p = &solid.p;
+        for i in 0..p.len() {
+            if Feature::of_code(p.contact[i]) != Some(Feature::Rake) {
+                continue;
+            }
+            let s = (p.x[i] - origin).dot(&d_r);
+            let bin = ((s / dx).floor().max(0.0) as usize).min(self.rake_frame.len() - 1);
+            let f_t = p.f_fric[i];
+            let add =
+                [(p.f_ext[i] - f_t).norm(), f_t.norm(), 1.0, f64::from(u8::from(p.contact[i] & CONTACT_SLIPPING != 0))];
+            for (k, a) in add.iter().enumerate() {
+                self.rake_frame[bin][k] += a;
+                if steady {
+                    self.rake_steady[bin][k] += a;
+                }
+            }
+        }
+        self.rake_steps[0] += 1;
+        if steady {
+            self.rake_steps[1] += 1;
+        }
+    }
+}
+
+/// The rows of rake.csv for a profile summed over `steps` steps at time `t`: the bin's
+/// centre along the rake face from the edge, the mean normal and shear traction, the mean
+/// number of contacts and the fraction of them slipping.
+fn rake_rows(t: f64, bins: &[RakeBin], steps: u64, dx: f64) -> String {
+    let n = steps.max(1) as f64;
+    let mut out = String::new();
+    for (k, b) in bins.iter().enumerate() {
+        if b[2] == 0.0 {
+            continue;
+        }
+        // Force per unit depth over the bin's length: a traction [Pa].
+        let (sigma, tau) = (b[0] / n / dx, b[1] / n / dx);
+        out.push_str(&format!(
+            "{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}\n",
+            t,
+            (k as f64 + 0.5) * dx * 1e3,
+            sigma * 1e-6,
+            tau * 1e-6,
+            b[2] / n,
+            b[3] / b[2]
+        ));
+    }
+    out
+}
+
+/// The sticking length of a profile [m]: from the edge, the end of the last bin up to
+/// which every bin with contacts has at least half of them sticking.
+fn sticking_length(bins: &[RakeBin], dx: f64) -> f64 {
+    let mut end = 0.0;
+    for (k, b) in bins.iter().enumerate() {
+        if b[2] == 0.0 {
+            continue;
+        }
+        if b[3] / b[2] > 0.5 {
+            break;
+        }
+        end = (k + 1) as f64 * dx;
+    }
+    end
 }
 
 /// Runs `case`, writing into `out`; `progress(solver, fraction)` is called now and then.
@@ -397,18 +558,16 @@ pub fn run_with(
     let _ = std::fs::remove_file(checkpoint_path(out));
     let (mut solid, contact) = build(case);
     solid.dt *= opts.time_step_factor;
-    let forces_path = out.join("forces.csv");
-    let mut forces = std::fs::File::create(&forces_path).map_err(io(&forces_path))?;
-    let header = "time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm\n";
-    forces.write_all(header.as_bytes()).and_then(|()| forces.flush()).map_err(io(&forces_path))?;
+    let mut logs = Logs::create(out)?;
     let t_end = case.cut.distance / case.tool.speed;
     let driver = Driver {
         next_sample: t_end / case.output.force_samples as f64,
-        forces_bytes: header.len() as u64,
-        ..Driver::default()
+        forces_bytes: logs.write_header(out, Logs::FORCES)?,
+        rake_bytes: logs.write_header(out, Logs::RAKE)?,
+        ..Driver::new(rake_bins(case))
     };
     let series = VtuSeries::new(out, "cut");
-    drive(case, &text, out, opts, solid, contact, driver, series, forces, progress)
+    drive(case, &text, out, opts, solid, contact, driver, series, logs, progress)
 }
 
 /// Continues the run in `out` from its checkpoint, appending to its outputs; the case is
@@ -430,7 +589,7 @@ pub fn resume(
         if r.u64()? != crate::checkpoint::fingerprint(text.as_bytes()) {
             return Err(r.error("it was written for another case.toml"));
         }
-        let driver = Driver::restore(&mut r)?;
+        let driver = Driver::restore(&mut r, rake_bins(&case))?;
         let n = r.u64()? as usize;
         let mut frames = Vec::with_capacity(n.min(1 << 20));
         for _ in 0..n {
@@ -442,16 +601,66 @@ pub fn resume(
         Ok((driver, frames, solid, contact))
     })();
     let (driver, frames, solid, contact) = restored.map_err(RunError::Checkpoint)?;
-    let forces_path = out.join("forces.csv");
-    let mut forces = std::fs::OpenOptions::new().write(true).open(&forces_path).map_err(io(&forces_path))?;
-    // Rows written after the checkpoint are written again by the resumed run.
-    forces
-        .set_len(driver.forces_bytes)
-        .and_then(|()| forces.seek(std::io::SeekFrom::End(0)).map(|_| ()))
-        .map_err(io(&forces_path))?;
+    let logs = Logs::reopen(out, [driver.forces_bytes, driver.rake_bytes])?;
     let series = VtuSeries::resume(out, "cut", frames);
-    let summary = drive(&case, &text, out, opts, solid, contact, driver, series, forces, progress)?;
+    let summary = drive(&case, &text, out, opts, solid, contact, driver, series, logs, progress)?;
     Ok((case, summary))
+}
+
+/// Bins of the rake-face profile: Δx wide, over the rake face.
+fn rake_bins(case: &Case) -> usize {
+    (case.tool.size / case.dx()).ceil() as usize + 1
+}
+
+/// The files a run appends rows to as it goes: forces.csv and rake.csv.
+struct Logs {
+    files: [std::fs::File; 2],
+}
+
+impl Logs {
+    const FORCES: usize = 0;
+    const RAKE: usize = 1;
+    const NAMES: [&str; 2] = ["forces.csv", "rake.csv"];
+
+    fn create(out: &Path) -> Result<Self, RunError> {
+        let open = |name: &str| {
+            let path = out.join(name);
+            std::fs::File::create(&path).map_err(io(&path))
+        };
+        Ok(Self { files: [open(Self::NAMES[0])?, open(Self::NAMES[1])?] })
+    }
+
+    /// Opens the files of a run to resume, cut back to the lengths its checkpoint
+    /// recorded: rows written after the checkpoint are written again.
+    fn reopen(out: &Path, lengths: [u64; 2]) -> Result<Self, RunError> {
+        let open = |k: usize| {
+            let path = out.join(Self::NAMES[k]);
+            let mut f = std::fs::OpenOptions::new().write(true).open(&path).map_err(io(&path))?;
+            f.set_len(lengths[k]).and_then(|()| f.seek(std::io::SeekFrom::End(0)).map(|_| ())).map_err(io(&path))?;
+            Ok::<_, RunError>(f)
+        };
+        Ok(Self { files: [open(0)?, open(1)?] })
+    }
+
+    fn header(k: usize) -> String {
+        match k {
+            Self::FORCES => format!("time_s,cut_length_mm,{}\n", FORCE_COLUMNS.join(",")),
+            _ => "time_s,s_mm,normal_traction_mpa,shear_traction_mpa,contacts,slip_fraction\n".into(),
+        }
+    }
+
+    /// Writes the header of file `k`; returns its length in bytes.
+    fn write_header(&mut self, out: &Path, k: usize) -> Result<u64, RunError> {
+        let h = Self::header(k);
+        self.write(out, k, &h)?;
+        Ok(h.len() as u64)
+    }
+
+    /// Appends `text` to file `k` and flushes it.
+    fn write(&mut self, out: &Path, k: usize, text: &str) -> Result<(), RunError> {
+        let f = &mut self.files[k];
+        f.write_all(text.as_bytes()).and_then(|()| f.flush()).map_err(io(&out.join(Self::NAMES[k])))
+    }
 }
 
 /// Writes the checkpoint of the state between two steps, atomically.
@@ -486,12 +695,12 @@ fn drive(
     contact: ToolContact,
     d: Driver,
     series: VtuSeries,
-    forces: std::fs::File,
+    logs: Logs,
     progress: impl FnMut(&Solid, f64) + Send,
 ) -> Result<Summary, RunError> {
     // The time loop on a worker of the pool: its parallel loops then start without handing
     // their work over and waking this thread at the end of each (the same bits).
-    swarf_kernel::in_pool(move || drive_in_pool(case, text, out, opts, solid, contact, d, series, forces, progress))
+    swarf_kernel::in_pool(move || drive_in_pool(case, text, out, opts, solid, contact, d, series, logs, progress))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -504,10 +713,9 @@ fn drive_in_pool(
     mut contact: ToolContact,
     mut d: Driver,
     mut series: VtuSeries,
-    mut forces: std::fs::File,
+    mut logs: Logs,
     mut progress: impl FnMut(&Solid, f64),
 ) -> Result<Summary, RunError> {
-    let forces_path = out.join("forces.csv");
     let dx = case.dx();
     let vc = case.tool.speed;
     let t_end = case.cut.distance / vc;
@@ -522,28 +730,39 @@ fn drive_in_pool(
             let path = out.join("cut.pvd");
             frame(&mut series, &solid, &contact).map_err(io(&path))?;
             d.next_frame += frame_dt;
+            if d.rake_steps[0] > 0 {
+                let rows = rake_rows(solid.time, &d.rake_frame, d.rake_steps[0], dx);
+                logs.write(out, Logs::RAKE, &rows)?;
+                d.rake_bytes += rows.len() as u64;
+                d.rake_frame.iter_mut().for_each(|b| *b = [0.0; 4]);
+                d.rake_steps[0] = 0;
+            }
         }
         if let Err(e) = solid.step_with(&mut contact) {
             stopped = Some(e);
             break;
         }
-        let (fc, ft) = (-contact.force.x * 1e-3, contact.force.y * 1e-3);
+        let row = force_row(&contact);
+        let steady = solid.time >= steady_from;
         d.deepest = d.deepest.max(contact.max_penetration);
-        d.fc_acc += fc;
-        d.ft_acc += ft;
+        add(&mut d.force_acc, &row);
         d.n_acc += 1;
-        if solid.time >= steady_from {
-            d.fc_sum += fc;
-            d.ft_sum += ft;
+        if steady {
+            add(&mut d.force_sum, &row);
             d.n_avg += 1;
+            add(&mut d.stats_sum, &contact_stats(&contact.last));
         }
+        d.add_rake_profile(&solid, &contact, dx, steady);
         if solid.time >= d.next_sample {
             // The mean over the steps since the last sample: the raw penalty force is noisy.
-            let (f1, f2) = (d.fc_acc / d.n_acc as f64, d.ft_acc / d.n_acc as f64);
-            let row = format!("{:.6e},{:.6e},{:.6e},{:.6e}\n", solid.time, solid.time * vc * 1e3, f1, f2);
-            forces.write_all(row.as_bytes()).and_then(|()| forces.flush()).map_err(io(&forces_path))?;
-            d.forces_bytes += row.len() as u64;
-            (d.fc_acc, d.ft_acc, d.n_acc) = (0.0, 0.0, 0);
+            let mut line = format!("{:.6e},{:.6e}", solid.time, solid.time * vc * 1e3);
+            for v in d.force_acc {
+                line.push_str(&format!(",{:.6e}", v / d.n_acc as f64));
+            }
+            line.push('\n');
+            logs.write(out, Logs::FORCES, &line)?;
+            d.forces_bytes += line.len() as u64;
+            (d.force_acc, d.n_acc) = ([0.0; 12], 0);
             d.next_sample += sample_dt;
             if solid.time >= steady_from {
                 // The probe at one instant moves with the particles that cross it: its
@@ -567,14 +786,31 @@ fn drive_in_pool(
         }
     }
     let _ = frame(&mut series, &solid, &contact);
+    if d.rake_steps[0] > 0 {
+        let rows = rake_rows(solid.time, &d.rake_frame, d.rake_steps[0], dx);
+        logs.write(out, Logs::RAKE, &rows)?;
+    }
     let wall = d.wall_before + start.elapsed().as_secs_f64();
     let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
     let a = th.audit(&solid.p);
     let books = solid.energies().audit();
+    let mean = d.force_sum.map(|v| v / d.n_avg.max(1) as f64);
+    let st = &d.stats_sum;
     let summary = Summary {
-        fc_mean_n_per_mm: d.fc_sum / d.n_avg.max(1) as f64,
-        ft_mean_n_per_mm: d.ft_sum / d.n_avg.max(1) as f64,
+        fc_mean_n_per_mm: mean[0],
+        ft_mean_n_per_mm: mean[1],
+        force_split_mean_n_per_mm: FORCE_COLUMNS[2..]
+            .iter()
+            .zip(&mean[2..])
+            .map(|(k, v)| (format!("{k}_mean_n_per_mm"), *v))
+            .collect(),
+        rake_friction_ratio: st[3] / st[2],
+        rake_slip_fraction: st[1] / st[0],
+        mean_contact_episode_steps: st[7] / st[6],
+        rake_stick_tangential_speed_m_per_s: st[5] / (st[0] - st[1]),
+        rake_friction_bound_n_per_mm: st[4] / d.n_avg.max(1) as f64 * 1e-3,
+        sticking_length_mm: sticking_length(&d.rake_steady, dx) * 1e3,
         steady_window_mm: [steady_from * vc * 1e3, solid.time * vc * 1e3],
         rake_face_temperature_chip_k: probe.chip_temperature,
         rake_face_temperature_tool_k: probe.tool_temperature,

@@ -127,9 +127,7 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
             Err(code) => return code,
         }
     }
-    let header = format!(
-        "{key},fc_mean_n_per_mm,ft_mean_n_per_mm,rake_face_temperature_chip_mean_k,rake_face_temperature_tool_mean_k,rake_face_temperature_chip_k,rake_face_temperature_tool_k,max_temperature_k,chip_thickness_mm,energy_imbalance_rel,wall_seconds"
-    );
+    let header = std::iter::once(key).chain(SWEEP_COLUMNS).collect::<Vec<_>>().join(",");
     // A failed variant's row: "failed" and the rest of the header's columns left empty.
     let failed_tail = ",".repeat(header.split(',').count() - 2);
     let mut rows = vec![header];
@@ -137,19 +135,12 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
         let dir = out.join(format!("{key}={v}"));
         println!("== {key} = {v} → {}", dir.display());
         match run(c, &dir, |_, _| {}) {
-            Ok(s) => rows.push(format!(
-                "{v},{:.3},{:.3},{:.1},{:.1},{:.1},{:.1},{:.1},{:.4},{:.3e},{:.1}",
-                s.fc_mean_n_per_mm,
-                s.ft_mean_n_per_mm,
-                s.rake_face_temperature_chip_mean_k,
-                s.rake_face_temperature_tool_mean_k,
-                s.rake_face_temperature_chip_k,
-                s.rake_face_temperature_tool_k,
-                s.max_temperature_k,
-                s.chip_thickness_mm,
-                s.energy_imbalance_rel,
-                s.wall_seconds
-            )),
+            Ok(s) => {
+                let json = serde_json::to_value(&s).expect("a summary serialises");
+                let cells: Vec<String> =
+                    SWEEP_COLUMNS.iter().map(|k| json[*k].as_f64().map_or(String::new(), |x| format!("{x}"))).collect();
+                rows.push(format!("{v},{}", cells.join(",")));
+            }
             Err(e) => {
                 eprintln!("error: {key} = {v}: {e}");
                 rows.push(format!("{v},failed{failed_tail}"));
@@ -170,6 +161,38 @@ fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> Exit
     }
     ExitCode::SUCCESS
 }
+
+/// The summary keys a sweep's comparison.csv has a column for, after the varied key.
+const SWEEP_COLUMNS: [&str; 28] = [
+    "fc_mean_n_per_mm",
+    "ft_mean_n_per_mm",
+    "fc_rake_normal_mean_n_per_mm",
+    "fc_rake_friction_mean_n_per_mm",
+    "fc_edge_mean_n_per_mm",
+    "fc_flank_mean_n_per_mm",
+    "fc_other_mean_n_per_mm",
+    "ft_rake_normal_mean_n_per_mm",
+    "ft_rake_friction_mean_n_per_mm",
+    "ft_edge_mean_n_per_mm",
+    "ft_flank_mean_n_per_mm",
+    "ft_other_mean_n_per_mm",
+    "rake_friction_ratio",
+    "rake_friction_bound_n_per_mm",
+    "rake_slip_fraction",
+    "rake_stick_tangential_speed_m_per_s",
+    "mean_contact_episode_steps",
+    "sticking_length_mm",
+    "rake_face_temperature_chip_mean_k",
+    "rake_face_temperature_tool_mean_k",
+    "rake_face_temperature_chip_k",
+    "rake_face_temperature_tool_k",
+    "max_temperature_k",
+    "chip_thickness_mm",
+    "energy_imbalance_rel",
+    "mechanical_residual_rel",
+    "mechanical_nonphysical_rel",
+    "wall_seconds",
+];
 
 /// The bar chart of a sweep's comparison.csv: mean forces and rake-face temperatures per
 /// variant.
@@ -382,6 +405,30 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                 "energy audit [J/m]: plastic {plastic:.4e} + friction {friction:.4e} in, surface {surface:.4e} + \
                  Dirichlet {held:.4e} out, imbalance {:.2e}",
                 s.energy_imbalance_rel
+            );
+            let split = |f: &str| {
+                let m = &s.force_split_mean_n_per_mm;
+                let v = |k: &str| m.get(&format!("{f}_{k}_mean_n_per_mm")).copied().unwrap_or(f64::NAN);
+                format!(
+                    "rake {:.1} normal + {:.1} friction, edge {:.1}, flank {:.1}, other {:.1}",
+                    v("rake_normal"),
+                    v("rake_friction"),
+                    v("edge"),
+                    v("flank"),
+                    v("other")
+                )
+            };
+            println!("Fc by feature [N/mm]: {}", split("fc"));
+            println!("Ft by feature [N/mm]: {}", split("ft"));
+            println!(
+                "rake contacts: friction/normal {:.3} (bound {:.1} N/mm), slipping {:.1} %, stick slip speed {:.3} m/s, \
+                 sticking length {:.3} mm; contact episodes {:.1} steps",
+                s.rake_friction_ratio,
+                s.rake_friction_bound_n_per_mm,
+                100.0 * s.rake_slip_fraction,
+                s.rake_stick_tangential_speed_m_per_s,
+                s.sticking_length_mm,
+                s.mean_contact_episode_steps
             );
             let parts: Vec<String> = s.mechanical_parts_j_per_m.iter().map(|(k, v)| format!("{k} {v:.4e}")).collect();
             println!(

@@ -87,6 +87,12 @@ particle_fields! {
     f_ext: Vector2<f64> = Vector2::zeros(),
     /// Tangential friction force of the previous step (stick predictor memory) [N m⁻¹].
     f_fric: Vector2<f64> = Vector2::zeros(),
+    /// The tool feature touched at the last contact evaluation, with the slipping bit
+    /// (`tool::CONTACT_FEATURE`, `tool::CONTACT_SLIPPING`); 0 out of contact.
+    contact: u8 = 0,
+    /// Steps of the particle's current contact episode (0 out of contact; during a
+    /// contact evaluation, minus the length of an episode that has just ended).
+    contact_steps: i32 = 0,
     /// Initial position \[m\]; clamped particles are held there.
     x0: Vector2<f64> = Vector2::zeros(),
     /// Bit flags, see [`flags`].
@@ -170,6 +176,8 @@ mod tests {
             p.f_fric[i] = Vector2::new(f, f);
             p.x0[i] = Vector2::new(-f, f);
             p.flags[i] = k as u8;
+            p.contact[i] = 2 * k as u8;
+            p.contact_steps[i] = -(k as i32);
         }
         let before = p.clone();
         let perm = [3, 0, 4, 1, 2];
@@ -193,7 +201,9 @@ mod tests {
             assert_eq!(p.f_fric[k], before.f_fric[old]);
             assert_eq!(p.x0[k], before.x0[old]);
             assert_eq!(p.flags[k], before.flags[old]);
+            assert_eq!(p.contact[k], before.contact[old]);
+            assert_eq!(p.contact_steps[k], before.contact_steps[old]);
         }
-        assert_eq!(Particles::FIELDS.len(), 15, "a new field needs a line in this test");
+        assert_eq!(Particles::FIELDS.len(), 17, "a new field needs a line in this test");
     }
 }

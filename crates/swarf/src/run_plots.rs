@@ -22,10 +22,16 @@ pub fn plot_run(out: &Path) -> Result<Vec<PathBuf>, String> {
 
     // Forces, with the steady means over the steady window when the summary exists.
     let (mut l, mut fc, mut ft) = (Vec::new(), Vec::new(), Vec::new());
-    for (k, line) in read("forces.csv")?.lines().enumerate().skip(1) {
+    let text = read("forces.csv")?;
+    let columns = text.lines().next().map_or(0, |h| h.split(',').count());
+    for (k, line) in text.lines().enumerate().skip(1) {
         let v: Vec<f64> = line.split(',').filter_map(|s| s.parse().ok()).collect();
-        if v.len() != 4 {
-            return Err(format!("{}: row {} is not four numbers", out.join("forces.csv").display(), k + 1));
+        if v.len() != columns || columns < 4 {
+            return Err(format!(
+                "{}: row {} is not {columns} numbers, one for each column of the header",
+                out.join("forces.csv").display(),
+                k + 1
+            ));
         }
         l.push(v[1]);
         fc.push(v[2]);

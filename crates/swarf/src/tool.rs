@@ -9,7 +9,7 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use swarf_material::coulomb_friction;
+use swarf_material::{JohnsonCook, coulomb_friction};
 
 use crate::particles::Particles;
 use crate::solid::ExternalForces;
@@ -209,6 +209,48 @@ impl ToolGeometry {
     }
 }
 
+/// What one contact evaluation transmitted, summed over the particles in index order (the
+/// same bits on any number of threads). Forces are those of the workpiece on the tool
+/// [N m⁻¹]; the rake face's are split into the normal and the friction part.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactStep {
+    /// Normal force on the rake face.
+    pub rake_normal: Vector2<f64>,
+    /// Friction force on the rake face.
+    pub rake_friction: Vector2<f64>,
+    /// Force on the edge arc.
+    pub edge: Vector2<f64>,
+    /// Force on the flank face.
+    pub flank: Vector2<f64>,
+    /// Force on the rest of the outline (top and back faces).
+    pub other: Vector2<f64>,
+    /// Rake-face contacts.
+    pub rake_contacts: u64,
+    /// Of which slipping (the friction on the cone).
+    pub rake_slipping: u64,
+    /// Σ |f_N| over the rake contacts \[N m⁻¹\].
+    pub rake_normal_sum: f64,
+    /// Σ |f_t| over the rake contacts \[N m⁻¹\].
+    pub rake_friction_sum: f64,
+    /// Σ min(μ |f_N|, k w) over the rake contacts, k = σ_y/√3 at the particle's state and
+    /// w = sqrt(m/ρ) its width: the friction the law and the chip's shear strength
+    /// allow \[N m⁻¹\].
+    pub rake_bound_sum: f64,
+    /// Σ |v_t| over the sticking rake contacts, the slip speed the law saw \[m s⁻¹\].
+    pub rake_stick_speed_sum: f64,
+    /// Contact episodes (unbroken runs of steps in contact) that ended at this evaluation.
+    pub episodes_ended: u64,
+    /// Their total length in steps.
+    pub episode_steps_ended: u64,
+}
+
+impl ContactStep {
+    /// The sum of the parts: the total force on the tool.
+    pub fn total(&self) -> Vector2<f64> {
+        self.rake_normal + self.rake_friction + self.edge + self.flank + self.other
+    }
+}
+
 /// Contact and friction between the tool and the workpiece particles.
 #[derive(Clone, Debug)]
 pub struct ToolContact {
@@ -216,12 +258,14 @@ pub struct ToolContact {
     pub geometry: ToolGeometry,
     /// Tool velocity [m s⁻¹].
     pub velocity: Vector2<f64>,
-    /// Penalty factor κ [–] (0.1 in `mechanics.md`).
+    /// Penalty factor κ [–] (0.1 in `docs/model.md`).
     pub kappa: f64,
     /// Coulomb friction coefficient μ [–].
     pub friction: f64,
     /// Fraction of frictional work turned into heat η [–].
     pub heat_fraction: f64,
+    /// The workpiece's flow stress, for the shear strength k = σ_y/√3 of a contact.
+    pub flow: JohnsonCook,
     /// The force of the workpiece on the tool of the last evaluation [N m⁻¹].
     pub force: Vector2<f64>,
     /// The deepest penetration of the last evaluation \[m\] (≥ 0).
@@ -230,21 +274,32 @@ pub struct ToolContact {
     pub in_contact: usize,
     /// Energy in the penalty springs at the last evaluation [J m⁻¹].
     pub stored: f64,
+    /// The force split by feature and the contact statistics of the last evaluation.
+    pub last: ContactStep,
 }
 
 impl ToolContact {
     /// A contact that has not been evaluated yet.
-    pub fn new(geometry: ToolGeometry, velocity: Vector2<f64>, kappa: f64, friction: f64, heat_fraction: f64) -> Self {
+    pub fn new(
+        geometry: ToolGeometry,
+        velocity: Vector2<f64>,
+        kappa: f64,
+        friction: f64,
+        heat_fraction: f64,
+        flow: JohnsonCook,
+    ) -> Self {
         Self {
             geometry,
             velocity,
             kappa,
             friction,
             heat_fraction,
+            flow,
             force: Vector2::zeros(),
             max_penetration: 0.0,
             in_contact: 0,
             stored: 0.0,
+            last: ContactStep::default(),
         }
     }
 
@@ -263,15 +318,25 @@ impl ExternalForces for ToolContact {
         let rho = &state.rho;
         // Each particle writes its own entries and returns its penetration depth; the max
         // is the same whatever the split.
-        let deepest = (&mut state.f_ext[..], &mut state.f_fric[..], &mut state.q_fric[..])
+        let deepest = (
+            &mut state.f_ext[..],
+            &mut state.f_fric[..],
+            &mut state.q_fric[..],
+            &mut state.contact[..],
+            &mut state.contact_steps[..],
+        )
             .into_par_iter()
             .enumerate()
             .with_min_len(512)
-            .map(|(i, (f_ext, f_fric, q_fric))| match geo.penetration(x[i] - shift) {
+            .map(|(i, (f_ext, f_fric, q_fric, code, steps))| match geo.penetration(x[i] - shift) {
                 None => {
                     *f_ext = Vector2::zeros();
                     *f_fric = Vector2::zeros();
                     *q_fric = 0.0;
+                    *code = 0;
+                    // An episode that ends here is marked by its negated length until the
+                    // sums below have counted it.
+                    *steps = if *steps > 0 { -*steps } else { 0 };
                     0.0
                 }
                 Some(pen) => {
@@ -288,6 +353,8 @@ impl ExternalForces for ToolContact {
                     *f_ext = f_n + f_t;
                     *f_fric = f_t;
                     *q_fric = if s.slipping { eta * rho[i] * f_t.norm() * v_slip.norm() / m } else { 0.0 };
+                    *code = pen.feature as u8 | if s.slipping { CONTACT_SLIPPING } else { 0 };
+                    *steps = if *steps > 0 { *steps + 1 } else { 1 };
                     -pen.gap
                 }
             })
@@ -296,19 +363,51 @@ impl ExternalForces for ToolContact {
         let mut force = Vector2::zeros();
         let mut count = 0;
         let mut stored = 0.0;
-        for (i, f) in state.f_ext.iter().enumerate() {
-            if *f != Vector2::zeros() {
-                force -= f;
-                count += 1;
-                // The spring's energy |f_N|² / 2k with k = κ m / Δt².
-                let f_n = f - state.f_fric[i];
-                stored += f_n.norm_squared() * dt * dt / (2.0 * kappa * mass[i]);
+        let mut step = ContactStep::default();
+        for i in 0..state.len() {
+            let steps = &mut state.contact_steps[i];
+            if *steps < 0 {
+                step.episodes_ended += 1;
+                step.episode_steps_ended += u64::from(steps.unsigned_abs());
+                *steps = 0;
+            }
+            let code = state.contact[i];
+            let Some(feature) = Feature::of_code(code) else { continue };
+            let (f, f_t) = (state.f_ext[i], state.f_fric[i]);
+            let f_n = f - f_t;
+            force -= f;
+            count += 1;
+            // The spring's energy |f_N|² / 2k with k = κ m / Δt².
+            stored += f_n.norm_squared() * dt * dt / (2.0 * kappa * mass[i]);
+            match feature {
+                Feature::Rake => {
+                    step.rake_normal -= f_n;
+                    step.rake_friction -= f_t;
+                    step.rake_contacts += 1;
+                    let (fn_abs, ft_abs) = (f_n.norm(), f_t.norm());
+                    step.rake_normal_sum += fn_abs;
+                    step.rake_friction_sum += ft_abs;
+                    let k = self.flow.sigma(state.eps_p[i], state.eps_dot[i], state.temp[i]) / 3f64.sqrt();
+                    let w = (mass[i] / rho[i]).sqrt();
+                    step.rake_bound_sum += (mu * fn_abs).min(k * w);
+                    if code & CONTACT_SLIPPING != 0 {
+                        step.rake_slipping += 1;
+                    } else {
+                        let n = if fn_abs > 0.0 { f_n / fn_abs } else { Vector2::zeros() };
+                        let v_rel = v[i] - vt;
+                        step.rake_stick_speed_sum += (v_rel - n * v_rel.dot(&n)).norm();
+                    }
+                }
+                Feature::Edge => step.edge -= f,
+                Feature::Flank => step.flank -= f,
+                Feature::Top | Feature::Back => step.other -= f,
             }
         }
         self.force = force;
         self.max_penetration = deepest;
         self.in_contact = count;
         self.stored = stored;
+        self.last = step;
     }
 
     fn body_velocity(&self) -> Vector2<f64> {
@@ -375,7 +474,14 @@ mod tests {
     #[test]
     fn contact_pushes_out_and_friction_opposes_slip() {
         let g = tool();
-        let mut c = ToolContact::new(g, Vector2::new(5.0, 0.0), 0.1, 0.35, 1.0);
+        let mut c = ToolContact::new(
+            g,
+            Vector2::new(5.0, 0.0),
+            0.1,
+            0.35,
+            1.0,
+            swarf_material::presets::ti6al4v().johnson_cook,
+        );
         let mut p = Particles::default();
         let dx = 7.5e-6;
         // A shallow penetration of 1 nm, so that the Coulomb limit μ f_N is below the stick
