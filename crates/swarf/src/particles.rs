@@ -177,7 +177,7 @@ mod tests {
             p.x0[i] = Vector2::new(-f, f);
             p.flags[i] = k as u8;
             p.contact[i] = 2 * k as u8;
-            p.contact_steps[i] = -(k as i32);
+            p.contact_steps[i] = -k;
         }
         let before = p.clone();
         let perm = [3, 0, 4, 1, 2];
