@@ -200,3 +200,23 @@ fn a_sweep_with_a_bad_value_exits_2_before_running_anything() {
     assert!(String::from_utf8_lossy(&output.stderr).contains("contact.friction = -1"));
     assert!(!out.join("comparison.csv").exists());
 }
+
+#[test]
+fn a_bad_friction_law_or_parameter_exits_2_naming_the_key() {
+    for (sets, expected) in [
+        (&["contact.law=sticky"][..], "contact.law"),
+        (&["contact.law=coulomb_shear_cap"][..], "contact.shear_factor"),
+        (&["contact.law=coulomb_shear_cap", "contact.shear_factor=0"][..], "contact.shear_factor"),
+        (&["contact.temperature_exponent=2"][..], "contact.temperature_exponent"),
+    ] {
+        let mut cmd = Command::new(swarf_binary());
+        cmd.args(["run", "--out", "/nonexistent/never"]);
+        for s in sets {
+            cmd.args(["--set", s]);
+        }
+        let output = cmd.output().expect("the binary runs");
+        let err = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{sets:?}: {err}");
+        assert!(err.contains(expected), "{sets:?}: {err}");
+    }
+}

@@ -6,7 +6,9 @@
 //! - [`radial_return`]: the implicit return to the yield surface (Newton on Δλ, bracketed);
 //!   [`radial_return_from`] starts it from a particle's last rate, [`radial_return_cached`]
 //!   also skips the powers of an elastic trial under the particle's cached floor of σ_y;
-//! - [`coulomb_friction`]: the elastic stick predictor and Coulomb slip;
+//! - [`FrictionLaw`]: the friction laws ([`Coulomb`], [`CoulombShearCap`],
+//!   [`TemperatureCoulomb`], [`VelocityCoulomb`], chosen by [`Friction`]) and
+//!   [`stick_slip`], the elastic stick predictor with the return to a law's limit;
 //! - [`presets`]: named parameter sets with units and sources.
 //!
 //! ```
@@ -27,7 +29,10 @@ pub mod presets;
 mod radial_return;
 
 pub use elastic::Elastic;
-pub use friction::{FrictionState, coulomb_friction};
+pub use friction::{
+    ContactState, Coulomb, CoulombShearCap, Friction, FrictionLaw, FrictionState, TemperatureCoulomb, VelocityCoulomb,
+    coulomb_friction, stick_slip,
+};
 pub use johnson_cook::{FlowStress, JohnsonCook};
 pub use radial_return::{
     Deviator, HardeningCache, ReturnError, ReturnMapping, radial_return, radial_return_cached, radial_return_from,

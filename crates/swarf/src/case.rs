@@ -85,14 +85,167 @@ pub struct Cut {
     pub steady_from: f64,
 }
 
+/// Which friction law (`docs/guide.md`, "Friction laws").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawName {
+    /// f_max = μ |f_N|.
+    Coulomb,
+    /// f_max = min(μ |f_N|, m k w) (Zorev).
+    CoulombShearCap,
+    /// μ(T) = μ₀ (1 − θ^p).
+    Temperature,
+    /// μ(v) = a (max(v, v_floor) / v_ref)^b.
+    Velocity,
+}
+
+impl LawName {
+    /// The name in a case file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LawName::Coulomb => "coulomb",
+            LawName::CoulombShearCap => "coulomb_shear_cap",
+            LawName::Temperature => "temperature",
+            LawName::Velocity => "velocity",
+        }
+    }
+    /// Every law, in the order the guide lists them.
+    pub const ALL: [LawName; 4] = [LawName::Coulomb, LawName::CoulombShearCap, LawName::Temperature, LawName::Velocity];
+    /// The optional keys of `[contact]` this law needs (and no other).
+    pub fn parameters(self) -> &'static [&'static str] {
+        match self {
+            LawName::Coulomb => &[],
+            LawName::CoulombShearCap => &["shear_factor"],
+            LawName::Temperature => &["temperature_exponent"],
+            LawName::Velocity => &["velocity_exponent", "reference_speed", "floor_speed"],
+        }
+    }
+}
+
 /// Contact and friction.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
-    /// Coulomb friction coefficient μ [–].
+    /// The friction law.
+    pub law: LawName,
+    /// The friction coefficient [–]: μ for "coulomb" and "coulomb_shear_cap", μ₀ for
+    /// "temperature", a for "velocity".
     pub friction: f64,
     /// Fraction of frictional work turned into heat η [–].
     pub heat_fraction: f64,
+    /// "coulomb_shear_cap": the friction factor m ∈ (0, 1] [–].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_factor: Option<f64>,
+    /// "temperature": the exponent p > 0 [–].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature_exponent: Option<f64>,
+    /// "velocity": the exponent b [–].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_exponent: Option<f64>,
+    /// "velocity": the reference speed v_ref [m s⁻¹].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_speed: Option<f64>,
+    /// "velocity": the speed below which μ is held, v_floor [m s⁻¹].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor_speed: Option<f64>,
+}
+
+/// The keys of `[contact]` that only some laws have.
+const LAW_PARAMETERS: [&str; 5] =
+    ["shear_factor", "temperature_exponent", "velocity_exponent", "reference_speed", "floor_speed"];
+
+impl Contact {
+    /// Coulomb friction with coefficient `mu` and heat fraction `heat_fraction`.
+    pub fn coulomb(mu: f64, heat_fraction: f64) -> Self {
+        Self {
+            law: LawName::Coulomb,
+            friction: mu,
+            heat_fraction,
+            shear_factor: None,
+            temperature_exponent: None,
+            velocity_exponent: None,
+            reference_speed: None,
+            floor_speed: None,
+        }
+    }
+
+    /// The value of law parameter `key` (one of [`LAW_PARAMETERS`]).
+    fn parameter(&self, key: &str) -> Option<f64> {
+        match key {
+            "shear_factor" => self.shear_factor,
+            "temperature_exponent" => self.temperature_exponent,
+            "velocity_exponent" => self.velocity_exponent,
+            "reference_speed" => self.reference_speed,
+            "floor_speed" => self.floor_speed,
+            _ => None,
+        }
+    }
+
+    /// The law as the contact uses it; `material` gives T_r and T_m of the temperature
+    /// law. The case must have passed [`Case::check`].
+    pub fn law(&self, material: &SolidMaterial) -> swarf_material::Friction {
+        use swarf_material::{Coulomb, CoulombShearCap, Friction, TemperatureCoulomb, VelocityCoulomb};
+        let p = |k: &str| self.parameter(k).expect("a checked case has its law's parameters");
+        match self.law {
+            LawName::Coulomb => Friction::Coulomb(Coulomb { mu: self.friction }),
+            LawName::CoulombShearCap => {
+                Friction::CoulombShearCap(CoulombShearCap { mu: self.friction, shear_factor: p("shear_factor") })
+            }
+            LawName::Temperature => Friction::Temperature(TemperatureCoulomb {
+                mu0: self.friction,
+                exponent: p("temperature_exponent"),
+                t_ref: material.reference_temperature,
+                t_melt: material.melting_temperature,
+            }),
+            LawName::Velocity => Friction::Velocity(VelocityCoulomb {
+                a: self.friction,
+                exponent: p("velocity_exponent"),
+                reference_speed: p("reference_speed"),
+                floor_speed: p("floor_speed"),
+            }),
+        }
+    }
+
+    /// The law's parameters present, each allowed, and none of another law's.
+    fn check(&self) -> Result<(), String> {
+        let law = self.law.as_str();
+        let needs = self.law.parameters();
+        for key in LAW_PARAMETERS {
+            match (needs.contains(&key), self.parameter(key)) {
+                (true, None) => {
+                    return Err(format!(
+                        "contact.law = \"{law}\" needs {}; contact.{key}{} is missing",
+                        needs.iter().map(|k| format!("contact.{k}")).collect::<Vec<_>>().join(", "),
+                        unit(&format!("contact.{key}")).map(|u| format!(" [{u}]")).unwrap_or_default(),
+                    ));
+                }
+                (false, Some(v)) => {
+                    let owners: Vec<&str> =
+                        LawName::ALL.iter().filter(|l| l.parameters().contains(&key)).map(|l| l.as_str()).collect();
+                    return Err(format!(
+                        "contact.{key} = {v}: not a parameter of contact.law = \"{law}\" (it belongs to \"{}\")",
+                        owners.join("\", \"")
+                    ));
+                }
+                _ => {}
+            }
+        }
+        let rules: [(&str, fn(f64) -> bool, &str); 5] = [
+            ("shear_factor", |v| v > 0.0 && v <= 1.0, "must be in (0, 1]"),
+            ("temperature_exponent", |v| v > 0.0 && v <= 100.0, "must be in (0, 100]"),
+            ("velocity_exponent", |v| v.abs() <= 10.0, "must be in [-10, 10]"),
+            ("reference_speed", |v| v > 0.0, "must be a finite number > 0"),
+            ("floor_speed", |v| v > 0.0, "must be a finite number > 0"),
+        ];
+        for (key, ok, allowed) in rules {
+            if let Some(v) = self.parameter(key)
+                && !(v.is_finite() && ok(v))
+            {
+                return Err(bad(&format!("contact.{key}"), v, allowed));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Which thermal model.
@@ -206,7 +359,7 @@ impl Case {
                 specific_heat: 292.0,
             },
             cut: Cut { distance: 2e-3, steady_from: 0.1 },
-            contact: Contact { friction: 0.35, heat_fraction: 1.0 },
+            contact: Contact::coulomb(0.35, 1.0),
             thermal: Thermal { model: ModelName::Enhanced, ambient: 300.0, convection: 50.0, emissivity: 0.3 },
             output: Output { frames: 40, force_samples: 400 },
         }
@@ -251,7 +404,8 @@ impl Case {
                     .ok_or_else(|| invalid("--set", format!("'{key}': '{part}' is not a section in the case")))?;
             }
             let last = parts[parts.len() - 1];
-            if known.get(last).is_none_or(|v| v.is_table()) {
+            let prefix_path = parts[..parts.len() - 1].join(".");
+            if known.get(last).is_none_or(|v| v.is_table()) && !is_law_parameter(&prefix_path, last) {
                 let prefix = parts[..parts.len() - 1].join(".");
                 return Err(invalid("--set", unknown_key(&schema, &prefix, last, "key")));
             }
@@ -362,6 +516,7 @@ impl Case {
                 w.particles_over_height, w.length, w.particles_over_height
             ));
         }
+        self.contact.check()?;
         if self.tool.edge_radius >= 0.5 * self.tool.size {
             return Err(bad("tool.edge_radius", self.tool.edge_radius, "must be below half of tool.size"));
         }
@@ -423,6 +578,11 @@ pub const UNITS: &[(&str, &str)] = &[
     ("cut.steady_from", "fraction of the cut distance"),
     ("contact.friction", "–"),
     ("contact.heat_fraction", "–"),
+    ("contact.shear_factor", "–"),
+    ("contact.temperature_exponent", "–"),
+    ("contact.velocity_exponent", "–"),
+    ("contact.reference_speed", "m/s"),
+    ("contact.floor_speed", "m/s"),
     ("thermal.ambient", "K"),
     ("thermal.convection", "W/(m² K)"),
     ("thermal.emissivity", "–"),
@@ -499,9 +659,27 @@ fn kind(v: &toml::Value) -> &'static str {
 fn check_shape(schema: &toml::Table, value: &mut toml::Table, prefix: &str) -> Result<(), String> {
     let path = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
     for k in value.keys() {
-        if !schema.contains_key(k) {
+        if !schema.contains_key(k) && !is_law_parameter(prefix, k) {
             let what = if value[k].is_table() { "section" } else { "key" };
             return Err(unknown_key(schema_root(), prefix, k, what));
+        }
+    }
+    // The law parameters are numbers where present; `Case::check` decides which belong.
+    for k in LAW_PARAMETERS {
+        match value.get(k) {
+            Some(toml::Value::Integer(i)) if prefix == "contact" => {
+                let f = *i as f64;
+                value.insert(k.to_string(), toml::Value::Float(f));
+            }
+            Some(toml::Value::Float(_)) | None => {}
+            Some(v) if prefix == "contact" => {
+                let key = path(k);
+                return Err(format!(
+                    "{key} = {v}: must be a number{}",
+                    unit(&key).map(|u| format!(" [{u}]")).unwrap_or_default()
+                ));
+            }
+            Some(_) => {}
         }
     }
     for (k, expected) in schema {
@@ -527,6 +705,13 @@ fn check_shape(schema: &toml::Table, value: &mut toml::Table, prefix: &str) -> R
             _ => return Err(format!("{key} = {v}: must be {}{unit_text}", kind(expected))),
         }
     }
+    if prefix == "contact"
+        && let Some(toml::Value::String(m)) = value.get("law")
+        && !LawName::ALL.iter().any(|l| l.as_str() == m)
+    {
+        let names: Vec<String> = LawName::ALL.iter().map(|l| format!("\"{}\"", l.as_str())).collect();
+        return Err(format!("contact.law = \"{m}\": must be one of {}", names.join(", ")));
+    }
     if prefix == "thermal" {
         if let Some(toml::Value::String(m)) = value.get("model") {
             if m != "reference" && m != "enhanced" {
@@ -535,6 +720,11 @@ fn check_shape(schema: &toml::Table, value: &mut toml::Table, prefix: &str) -> R
         }
     }
     Ok(())
+}
+
+/// True for the keys of `[contact]` that only some friction laws have.
+fn is_law_parameter(prefix: &str, key: &str) -> bool {
+    prefix == "contact" && LAW_PARAMETERS.contains(&key)
 }
 
 /// The schema from the top, for suggestions anywhere in the tree.
@@ -564,6 +754,67 @@ mod tests {
         assert_eq!(s.cut.distance, 0.5e-3);
         assert_eq!(s.contact.friction, 0.5);
         assert_eq!(s.thermal.model, ModelName::Reference);
+    }
+
+    /// Each law from its keys, and the keys a law does not have refused by name.
+    #[test]
+    fn friction_laws_from_the_case() {
+        use swarf_material::Friction;
+        let text = Case::builtin_default().to_toml();
+        let parse =
+            |sets: &[&str]| Case::parse("x.toml", &text, &sets.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        let m = Case::builtin_default().workpiece.material;
+        let c = parse(&[]).unwrap();
+        assert_eq!(c.contact.law(&m), Friction::Coulomb(swarf_material::Coulomb { mu: 0.35 }));
+        let c = parse(&["contact.law=\"coulomb_shear_cap\"", "contact.shear_factor=0.8"]).unwrap();
+        assert_eq!(
+            c.contact.law(&m),
+            Friction::CoulombShearCap(swarf_material::CoulombShearCap { mu: 0.35, shear_factor: 0.8 })
+        );
+        // A whole number is a number; the temperature law takes T_r and T_m of the workpiece.
+        let c = parse(&["contact.law=temperature", "contact.temperature_exponent=2"]).unwrap();
+        assert_eq!(
+            c.contact.law(&m),
+            Friction::Temperature(swarf_material::TemperatureCoulomb {
+                mu0: 0.35,
+                exponent: 2.0,
+                t_ref: 300.0,
+                t_melt: 1878.0
+            })
+        );
+        let sets = [
+            "contact.law=velocity",
+            "contact.velocity_exponent=-0.2",
+            "contact.reference_speed=5",
+            "contact.floor_speed=0.1",
+        ];
+        let c = parse(&sets).unwrap();
+        // The written case reads back as the same case.
+        assert_eq!(Case::parse("y.toml", &c.to_toml(), &[]).unwrap(), c);
+        assert!(c.to_toml().contains("floor_speed = 0.1"));
+        let err = |sets: &[&str]| parse(sets).unwrap_err().to_string();
+        let e = err(&["contact.law=coulomb_shear_cap"]);
+        assert!(e.starts_with("--set: contact.law = \"coulomb_shear_cap\" needs contact.shear_factor"), "{e}");
+        let e = err(&["contact.shear_factor=0.5"]);
+        assert!(e.contains("contact.shear_factor = 0.5: not a parameter of contact.law = \"coulomb\""), "{e}");
+        let e = err(&["contact.law=sticky"]);
+        assert!(e.contains("contact.law = \"sticky\": must be one of \"coulomb\""), "{e}");
+        let e = err(&["contact.law=coulomb_shear_cap", "contact.shear_factor=1.5"]);
+        assert!(e.contains("contact.shear_factor = 1.5 [–]: must be in (0, 1]"), "{e}");
+        let e = err(&["contact.law=temperature", "contact.temperature_exponent=0"]);
+        assert!(e.contains("contact.temperature_exponent = 0"), "{e}");
+        let e = err(&["contact.law=velocity", "contact.velocity_exponent=-0.2", "contact.reference_speed=x"]);
+        assert!(e.contains("contact.reference_speed = \"x\": must be a number [m/s]"), "{e}");
+        let e = err(&[
+            "contact.law=velocity",
+            "contact.velocity_exponent=-0.2",
+            "contact.reference_speed=5",
+            "contact.floor_speed=0",
+        ]);
+        assert!(e.contains("contact.floor_speed = 0 [m/s]: must be a finite number > 0"), "{e}");
+        // A case file without the law is refused: every key is required.
+        let e = Case::parse("x.toml", &text.replace("law = \"coulomb\"\n", ""), &[]).unwrap_err().to_string();
+        assert!(e.contains("missing key 'contact.law'"), "{e}");
     }
 
     #[test]

@@ -166,8 +166,14 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
     let shift = -0.5 * dx - geometry.rake_tangent().x;
     let geometry = ToolGeometry { edge: geometry.edge + Vector2::new(shift, 0.0), ..geometry };
     let velocity = Vector2::new(t.speed, 0.0);
-    let contact =
-        ToolContact::new(geometry, velocity, 0.1, case.contact.friction, case.contact.heat_fraction, mat.johnson_cook);
+    let contact = ToolContact::new(
+        geometry,
+        velocity,
+        0.1,
+        case.contact.law(&w.material),
+        case.contact.heat_fraction,
+        mat.johnson_cook,
+    );
     let tool_x = geometry.sample(dx, Vector2::zeros());
     let top = tool_x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
     let back = tool_x.iter().map(|x| x.x).fold(f64::INFINITY, f64::min);

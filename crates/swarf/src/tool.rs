@@ -9,7 +9,7 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use swarf_material::{JohnsonCook, coulomb_friction};
+use swarf_material::{ContactState, Friction, FrictionLaw, JohnsonCook, stick_slip};
 
 use crate::particles::Particles;
 use crate::solid::ExternalForces;
@@ -260,8 +260,8 @@ pub struct ToolContact {
     pub velocity: Vector2<f64>,
     /// Penalty factor κ [–] (0.1 in `docs/model.md`).
     pub kappa: f64,
-    /// Coulomb friction coefficient μ [–].
-    pub friction: f64,
+    /// The friction law.
+    pub friction: Friction,
     /// Fraction of frictional work turned into heat η [–].
     pub heat_fraction: f64,
     /// The workpiece's flow stress, for the shear strength k = σ_y/√3 of a contact.
@@ -284,7 +284,7 @@ impl ToolContact {
         geometry: ToolGeometry,
         velocity: Vector2<f64>,
         kappa: f64,
-        friction: f64,
+        friction: Friction,
         heat_fraction: f64,
         flow: JohnsonCook,
     ) -> Self {
@@ -312,10 +312,13 @@ impl ToolContact {
 impl ExternalForces for ToolContact {
     fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles) {
         let shift = self.displacement(t);
-        let (geo, vt, kappa, mu, eta) =
+        let (geo, vt, kappa, law, eta) =
             (self.geometry.outline(), self.velocity, self.kappa, self.friction, self.heat_fraction);
-        let mass = &state.mass;
-        let rho = &state.rho;
+        let flow = self.flow;
+        let (mass, rho, eps_p, eps_dot, temp) = (&state.mass, &state.rho, &state.eps_p, &state.eps_dot, &state.temp);
+        // k w = σ_y/√3 · sqrt(m/ρ) of particle i: what a sheared layer of it carries.
+        let shear_capacity =
+            |i: usize| flow.sigma(eps_p[i], eps_dot[i], temp[i]) / 3f64.sqrt() * (mass[i] / rho[i]).sqrt();
         // Each particle writes its own entries and returns its penetration depth; the max
         // is the same whatever the split.
         let deepest = (
@@ -348,7 +351,14 @@ impl ExternalForces for ToolContact {
                     let v_slip = v_rel - n * v_rel.dot(&n);
                     // The old friction force, without its normal part (the normal may turn).
                     let old = *f_fric - n * f_fric.dot(&n);
-                    let s = coulomb_friction([old.x, old.y], [v_slip.x, v_slip.y], f_n.norm(), mu, kappa, m, dt);
+                    let needs_capacity = matches!(law, Friction::CoulombShearCap(_));
+                    let c = ContactState {
+                        normal_force: f_n.norm(),
+                        slip_speed: v_slip.norm(),
+                        temperature: temp[i],
+                        shear_capacity: if needs_capacity { shear_capacity(i) } else { f64::INFINITY },
+                    };
+                    let s = stick_slip([old.x, old.y], [v_slip.x, v_slip.y], law.limit(&c), kappa, m, dt);
                     let f_t = Vector2::new(s.force[0], s.force[1]);
                     *f_ext = f_n + f_t;
                     *f_fric = f_t;
@@ -387,15 +397,21 @@ impl ExternalForces for ToolContact {
                     let (fn_abs, ft_abs) = (f_n.norm(), f_t.norm());
                     step.rake_normal_sum += fn_abs;
                     step.rake_friction_sum += ft_abs;
-                    let k = self.flow.sigma(state.eps_p[i], state.eps_dot[i], state.temp[i]) / 3f64.sqrt();
-                    let w = (mass[i] / rho[i]).sqrt();
-                    step.rake_bound_sum += (mu * fn_abs).min(k * w);
+                    let n = if fn_abs > 0.0 { f_n / fn_abs } else { Vector2::zeros() };
+                    let v_rel = v[i] - vt;
+                    let slip_speed = (v_rel - n * v_rel.dot(&n)).norm();
+                    // The law's limit without a cap, against the particle's shear capacity.
+                    let c = ContactState {
+                        normal_force: fn_abs,
+                        slip_speed,
+                        temperature: temp[i],
+                        shear_capacity: f64::INFINITY,
+                    };
+                    step.rake_bound_sum += law.limit(&c).min(shear_capacity(i));
                     if code & CONTACT_SLIPPING != 0 {
                         step.rake_slipping += 1;
                     } else {
-                        let n = if fn_abs > 0.0 { f_n / fn_abs } else { Vector2::zeros() };
-                        let v_rel = v[i] - vt;
-                        step.rake_stick_speed_sum += (v_rel - n * v_rel.dot(&n)).norm();
+                        step.rake_stick_speed_sum += slip_speed;
                     }
                 }
                 Feature::Edge => step.edge -= f,
@@ -471,6 +487,10 @@ mod tests {
         assert!((pts.len() as f64 / expected - 1.0).abs() < 0.15, "{} against {expected}", pts.len());
     }
 
+    fn coulomb(mu: f64) -> Friction {
+        Friction::Coulomb(swarf_material::Coulomb { mu })
+    }
+
     #[test]
     fn contact_pushes_out_and_friction_opposes_slip() {
         let g = tool();
@@ -478,7 +498,7 @@ mod tests {
             g,
             Vector2::new(5.0, 0.0),
             0.1,
-            0.35,
+            coulomb(0.35),
             1.0,
             swarf_material::presets::ti6al4v().johnson_cook,
         );
