@@ -8,6 +8,7 @@
 
 pub mod binary;
 pub mod cloud;
+pub mod contact;
 pub mod cutting;
 pub mod operators;
 pub use swarf::plot;
@@ -47,6 +48,7 @@ pub const SUITES: &[Suite] = &[
     ("bimaterial_steady", thermal::bimaterial_steady),
     ("energy_audit_block", thermal::energy_audit_block),
     ("thermal_subcycling", cutting::thermal_subcycling),
+    ("contact_sliding", contact::contact_sliding),
 ];
 
 /// Runs the suites whose names contain `filter` (all with `None`).

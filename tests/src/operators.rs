@@ -1,4 +1,4 @@
-//! Operator suites: the reference problem of `operators.md` and the convergence study.
+//! Operator suites: the reference problem of `docs/model.md` and the convergence study.
 
 use std::f64::consts::PI;
 

@@ -1,4 +1,4 @@
-//! Solid-solver suites: problems with known answers (`shared/spec/mechanics.md`, issue 3).
+//! Solid-solver suites: problems with known answers (`docs/model.md`, "Mechanics").
 
 use nalgebra::Vector2;
 use swarf::material_point::MaterialPoint;
@@ -129,7 +129,7 @@ pub fn elastic_wave_2d(opts: &Options, r: &mut Report) {
     }
     let mut params = SolidParams::standard(dx);
     params.plasticity = false;
-    // The Courant limit alone: the cap Δt_max of mechanics.md is for the cutting cases.
+    // The Courant limit alone: the cap Δt_max of docs/model.md is for the cutting cases.
     params.dt_max = f64::INFINITY;
     params.speed_ref = v0;
     let cp = mat.elastic.p_wave_speed();
@@ -211,16 +211,14 @@ fn plate_run(periods: f64, artificial_stress: bool, frames: Option<&std::path::P
     }
     let mut params = SolidParams::standard(dx);
     params.plasticity = false;
-    // The Courant limit alone: the cap Δt_max of mechanics.md is for the cutting cases.
+    // The Courant limit alone: the cap Δt_max of docs/model.md is for the cutting cases.
     params.dt_max = f64::INFINITY;
     params.speed_ref = vf * c0;
     // PySPH's set-up: h = 1.3 Δx. With swarf's h = 1.5 Δx the nearest neighbour sits at
     // q = 2/3, where W'' of the cubic spline vanishes: the lattice is then only marginally
     // prone to the tensile instability, and the comparison would show nothing.
     params.h_over_dx = 1.3;
-    if !artificial_stress {
-        params.artificial_stress = 0.0;
-    }
+    params.artificial_stress = if artificial_stress { swarf::solid::ARTIFICIAL_STRESS } else { 0.0 };
     let omega =
         (elastic.young * hgt * hgt * k.powi(4) / (12.0 * elastic.density * (1.0 - elastic.poisson.powi(2)))).sqrt();
     let period_theory = 2.0 * std::f64::consts::PI / omega;
@@ -360,7 +358,9 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
     }
     let mut params = SolidParams::standard(dx);
     params.plasticity = false;
-    // The Courant limit alone: the cap Δt_max of mechanics.md is for the cutting cases.
+    // Elastic rings in tension after the impact: the problem artificial stress is for.
+    params.artificial_stress = swarf::solid::ARTIFICIAL_STRESS;
+    // The Courant limit alone: the cap Δt_max of docs/model.md is for the cutting cases.
     params.dt_max = f64::INFINITY;
     params.speed_ref = v0;
     let total_mass: f64 = p.mass.iter().sum();

@@ -1,4 +1,4 @@
-//! Thermal suites: conduction problems with analytical answers (`shared/spec/thermal.md`).
+//! Thermal suites: conduction problems with analytical answers (`docs/model.md`, "Heat").
 
 use std::f64::consts::PI;
 

@@ -2,7 +2,7 @@
 //!
 //! σ_y = [A + B ε_p^n] · [1 + C ln(ε̇_p / ε̇_0)] · [1 − θ^m],  θ = (T − T_r)/(T_m − T_r).
 //!
-//! Choices (documented in `shared/spec/mechanics.md`): the rate factor is 1 for
+//! Choices (documented in `docs/model.md`): the rate factor is 1 for
 //! ε̇_p ≤ ε̇_0 (no softening below the reference rate: ln is clipped at 0), and θ is clamped
 //! to [0, 1], so the material carries no deviatoric stress at or above T_m and is not
 //! strengthened below T_r.

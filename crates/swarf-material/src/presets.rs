@@ -19,7 +19,7 @@ pub struct Material {
     pub taylor_quinney: f64,
 }
 
-/// Ti6Al4V as in the main case `ti6al4v-318` of `shared/spec/cases.md`: ρ = 4430 kg m⁻³,
+/// Ti6Al4V as in the main case `ti6al4v-318` of `cases/ti6al4v-318.toml`: ρ = 4430 kg m⁻³,
 /// E = 113.8 GPa, ν = 0.35, k = 7.3 W m⁻¹ K⁻¹, c_p = 580 J kg⁻¹ K⁻¹, Johnson–Cook
 /// A = 862 MPa, B = 331 MPa, C = 0.01, m = 0.8, n = 0.35, ε̇_0 = 1 s⁻¹, T_r = 300 K,
 /// T_m = 1878 K, χ = 0.9.
@@ -56,7 +56,7 @@ pub struct RigidThermal {
     pub specific_heat: f64,
 }
 
-/// Uncoated tungsten-carbide tool of `cases.md`: ρ = 15 250 kg m⁻³, k = 88 W m⁻¹ K⁻¹,
+/// Uncoated tungsten-carbide tool of `cases/`: ρ = 15 250 kg m⁻³, k = 88 W m⁻¹ K⁻¹,
 /// c_p = 292 J kg⁻¹ K⁻¹.
 pub fn tungsten_carbide() -> RigidThermal {
     RigidThermal { name: "WC", density: 15_250.0, conductivity: 88.0, specific_heat: 292.0 }

@@ -1,6 +1,6 @@
 //! Thermal boundary conditions. Each adds into the dT/dt array of the particles it acts on.
 
-/// The Stefan–Boltzmann constant as `cases.md` gives it [W m⁻² K⁻⁴].
+/// The Stefan–Boltzmann constant as `cases/` gives it [W m⁻² K⁻⁴].
 pub const STEFAN_BOLTZMANN: f64 = 5.67e-8;
 
 /// A heat flux leaving an open surface, q(T_s) [W m⁻²].
@@ -55,7 +55,7 @@ impl<A: SurfaceFlux, B: SurfaceFlux> SurfaceFlux for SurfaceSum<A, B> {
 }
 
 /// The surface area a particle of a 2D body represents, per metre of depth \[m\]: its
-/// spacing Δx (the rule of `thermal.md`, Δx^(d−1)).
+/// spacing Δx (the rule of `docs/model.md`, Δx^(d−1)).
 #[inline]
 pub fn surface_area_2d(dx: f64) -> f64 {
     dx

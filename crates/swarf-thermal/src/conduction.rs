@@ -6,7 +6,7 @@ use swarf_ops::{
     surface_indicator, surface_refined,
 };
 
-/// Which Laplacian a particle set uses (`thermal.md`).
+/// Which Laplacian a particle set uses (`docs/model.md`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ThermalModel {
     /// Brookshaw's heat-flux form everywhere (harmonic-mean k).
@@ -48,7 +48,7 @@ pub struct Conduction<const D: usize> {
 }
 
 impl<const D: usize> Conduction<D> {
-    /// Empty work arrays with surface threshold `lambda_s` (0.75 in `operators.md`).
+    /// Empty work arrays with surface threshold `lambda_s` (0.75 in `docs/model.md`).
     pub fn new(lambda_s: f64) -> Self {
         Self {
             lambda_s,

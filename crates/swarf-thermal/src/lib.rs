@@ -1,4 +1,4 @@
-//! Heat conduction on particles (`shared/spec/thermal.md`):
+//! Heat conduction on particles (`docs/model.md`, "Heat"):
 //!
 //! ρ c_p dT/dt = ∇·(k ∇T) + Q_plast + Q_fric + Q_surf.
 //!

@@ -150,6 +150,9 @@ pub struct Contact {
     pub floor_speed: Option<f64>,
 }
 
+/// A key, the test its value must pass, and what is allowed, in words.
+type Rule = (&'static str, fn(f64) -> bool, &'static str);
+
 /// The keys of `[contact]` that only some laws have.
 const LAW_PARAMETERS: [&str; 5] =
     ["shear_factor", "temperature_exponent", "velocity_exponent", "reference_speed", "floor_speed"];
@@ -230,7 +233,7 @@ impl Contact {
                 _ => {}
             }
         }
-        let rules: [(&str, fn(f64) -> bool, &str); 5] = [
+        let rules: [Rule; 5] = [
             ("shear_factor", |v| v > 0.0 && v <= 1.0, "must be in (0, 1]"),
             ("temperature_exponent", |v| v > 0.0 && v <= 100.0, "must be in (0, 100]"),
             ("velocity_exponent", |v| v.abs() <= 10.0, "must be in [-10, 10]"),
@@ -323,7 +326,7 @@ pub enum CaseError {
 }
 
 impl Case {
-    /// The main case `ti6al4v-318` of `cases.md` at `n` particles over the height.
+    /// The main case `ti6al4v-318` of `cases/` at `n` particles over the height.
     pub fn ti6al4v_318(n: usize) -> Self {
         Case {
             workpiece: Workpiece {

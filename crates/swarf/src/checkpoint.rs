@@ -114,6 +114,16 @@ impl Stored for i32 {
     }
 }
 
+impl Stored for u16 {
+    fn put(&self, w: &mut Writer) {
+        w.u64(u64::from(*self));
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        let v = r.u64()?;
+        u16::try_from(v).map_err(|_| r.error(&format!("{v} is not a 16-bit value")))
+    }
+}
+
 impl Stored for u8 {
     fn put(&self, w: &mut Writer) {
         w.u64(u64::from(*self));

@@ -266,7 +266,7 @@ fn frame(series: &mut VtuSeries, solid: &Solid, contact: &ToolContact) -> std::i
     )
 }
 
-/// The rake-face probe of `cases.md` and the chip's shape, at the solver's current time.
+/// The rake-face probe of `cases/` and the chip's shape, at the solver's current time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Probe {
     /// Mean temperature of the chip particles in the probe \[K\].
@@ -281,7 +281,7 @@ pub struct Probe {
     pub chip_height: f64,
 }
 
-/// The rake-face probe of `cases.md`, the chip thickness, the contact length and the chip
+/// The rake-face probe of `cases/`, the chip thickness, the contact length and the chip
 /// height at the solver's current time.
 pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> Probe {
     let dx = case.dx();

@@ -462,7 +462,7 @@ fn cases(name: Option<&str>) -> ExitCode {
             println!(
                 "default        the built-in default: ti6al4v-318, coarse (11 particles over the height, 0.3 mm of cut)"
             );
-            println!("ti6al4v-318    the main case of cases.md (41 particles over the height, 2 mm of cut)");
+            println!("ti6al4v-318    the main case of cases/ (41 particles over the height, 2 mm of cut)");
             ExitCode::SUCCESS
         }
         Some("default") => {

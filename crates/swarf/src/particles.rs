@@ -93,6 +93,9 @@ particle_fields! {
     /// Steps of the particle's current contact episode (0 out of contact; during a
     /// contact evaluation, minus the length of an episode that has just ended).
     contact_steps: i32 = 0,
+    /// Steps since the particle last touched the tool (its friction force is kept for a
+    /// few, see `ToolContact::keep_history`).
+    apart_steps: u16 = 0,
     /// Initial position \[m\]; clamped particles are held there.
     x0: Vector2<f64> = Vector2::zeros(),
     /// Bit flags, see [`flags`].
@@ -178,6 +181,7 @@ mod tests {
             p.flags[i] = k as u8;
             p.contact[i] = 2 * k as u8;
             p.contact_steps[i] = -k;
+            p.apart_steps[i] = 3 * k as u16;
         }
         let before = p.clone();
         let perm = [3, 0, 4, 1, 2];
@@ -203,7 +207,8 @@ mod tests {
             assert_eq!(p.flags[k], before.flags[old]);
             assert_eq!(p.contact[k], before.contact[old]);
             assert_eq!(p.contact_steps[k], before.contact_steps[old]);
+            assert_eq!(p.apart_steps[k], before.apart_steps[old]);
         }
-        assert_eq!(Particles::FIELDS.len(), 17, "a new field needs a line in this test");
+        assert_eq!(Particles::FIELDS.len(), 18, "a new field needs a line in this test");
     }
 }

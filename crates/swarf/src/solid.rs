@@ -1,5 +1,5 @@
 //! The updated-Lagrangian SPH solver for an elasto-plastic solid in plane strain
-//! (`shared/spec/mechanics.md`).
+//! (`docs/model.md`, "Mechanics").
 //!
 //! Per particle i, with V_j = m_j/ρ_j and ∇W_ij = F r_ji:
 //!
@@ -66,8 +66,9 @@ pub struct SolidParams {
 }
 
 impl SolidParams {
-    /// The parameters of `mechanics.md` for spacing `dx`: h = 1.5 Δx, α = β = 1,
-    /// η = 0.1, ε_A = 0.3 with n = 4, ε_X = 0.5, C_cfl = 0.25, Δt_max = 5e-10 s for
+    /// The parameters of `docs/model.md` for spacing `dx`: h = 1.5 Δx, α = β = 1,
+    /// η = 0.1, no artificial stress (ε_A = 0; n = 4 where it is switched on, with
+    /// ε_A = [`ARTIFICIAL_STRESS`]), ε_X = 0.5, C_cfl = 0.25, Δt_max = 5e-10 s for
     /// Δx ≤ 8 µm and 1e-9 s above, density within [0.5, 2] ρ0, an unbounded domain.
     pub fn standard(dx: f64) -> Self {
         Self {
@@ -76,7 +77,7 @@ impl SolidParams {
             av_alpha: 1.0,
             av_beta: 1.0,
             av_eta: 0.1,
-            artificial_stress: 0.3,
+            artificial_stress: 0.0,
             artificial_stress_exponent: 4,
             xsph: 0.5,
             cfl: 0.25,
@@ -97,6 +98,12 @@ impl SolidParams {
     }
 }
 
+/// The artificial-stress factor ε_A of Gray, Monaghan & Swift (2001), for elastic problems
+/// prone to the tensile instability. The cutting cases run without it: the forces it
+/// exerts derive from no energy and, in a cut, do work that heats the chip
+/// (`docs/model.md`, "Stabilisation").
+pub const ARTIFICIAL_STRESS: f64 = 0.3;
+
 /// The energy books of the run, per metre of depth [J m⁻¹]: the state energies, and the
 /// integrals over the run of every power the scheme exchanges. Powers are evaluated at the
 /// half step, where the rates are, and integrated with the step (`docs/model.md`,
@@ -115,22 +122,25 @@ pub struct Energies {
     pub plastic_dissipation: f64,
     /// ∫ ½ Σ_ij m_i m_j Π_ij v_ij·∇W_ij dt: dissipated by artificial viscosity.
     pub viscous: f64,
-    /// ∫ Σ f_i · v_i dt: work of the external forces (contact, friction) on the particles.
+    /// ∫ Σ f_i · v̄_i dt: work of the external forces (contact, friction) on the particles,
+    /// at the step's mean velocity v̄ = (v_n + v_{n+1})/2.
     pub external_work: f64,
     /// ∫ ½ Σ_ij (v_i − v_j) · F_ij^AS dt: work of the artificial-stress pair forces, which
     /// derive from no stored energy (Gray, Monaghan & Swift 2001).
     pub artificial_stress_work: f64,
     /// ∫ Σ f_i · v_b dt: work of the moving body (the tool) at its velocity v_b.
     pub body_work: f64,
-    /// ∫ Σ m_i g · v_i dt: work of the uniform body force g.
+    /// ∫ Σ m_i g · v̄_i dt: work of the uniform body force g.
     pub load_work: f64,
-    /// −∫ Σ f_t,i · (v_i − v_b) dt: work of friction against the slip.
+    /// −∫ Σ f_t,i · (v̄_i − v_b) dt: work of friction against the slip.
     pub friction: f64,
-    /// −∫ Σ f_N,i · (ẋ_i − v_b) dt: work of the particles on the penalty springs, at the
-    /// transport velocity ẋ that moves them into and out of the body.
+    /// −∫ Σ f_N,i · (ẋ_i − v_b + v̄_i − v_i) dt: work of the particles on the penalty
+    /// springs, at the transport velocity ẋ that moves them into and out of the body (with
+    /// the step's mean velocity v̄ in place of the half-step one v).
     pub contact_spring: f64,
     /// ∫ Σ f_N,i · (ẋ_i − v_i) dt: the difference between the normal contact force's work
-    /// at the transport velocity and at the velocity of the momentum equation (XSPH).
+    /// at the transport velocity and at the half-step velocity of the momentum equation
+    /// (XSPH; zero where the contact pushes, since such a particle moves with v).
     pub xsph: f64,
     /// Σ |f_N|² / 2k at the last contact evaluation: the energy in the penalty springs.
     pub contact_stored: f64,
@@ -515,7 +525,7 @@ pub struct Solid {
 
 impl Solid {
     /// A solver over `p` (re-sorted by cell for locality), with the time step of
-    /// `mechanics.md` and the rates at t = 0 evaluated for the first predictor.
+    /// `docs/model.md` and the rates at t = 0 evaluated for the first predictor.
     pub fn new(mut p: Particles, material: Material, params: SolidParams) -> Self {
         p.check_lengths();
         let kernel = CubicSpline::<2>::new(params.h());
@@ -929,7 +939,16 @@ impl Solid {
             let sh = p.s[i].add_scaled(&out.ds, half_dt);
             out.ds = sh.jaumann_rate(la, g);
 
-            out.dx = if p.flags[i] & flags::CLAMPED != 0 { Vector2::zeros() } else { vi + xsph * prm.xsph };
+            // A particle the contact pushes moves with its own velocity: the penalty force
+            // then does the same work on its momentum as its spring stores (XSPH there
+            // would carry it into the tool with no work done).
+            out.dx = if p.flags[i] & flags::CLAMPED != 0 {
+                Vector2::zeros()
+            } else if p.f_ext[i] != Vector2::zeros() {
+                vi
+            } else {
+                vi + xsph * prm.xsph
+            };
             out.dv = acc + p.f_ext[i] / p.mass[i];
             if loaded {
                 out.dv += load;
@@ -1055,11 +1074,19 @@ impl Solid {
     fn accumulate_energies(&mut self, dt: f64, vb: Vector2<f64>) {
         let (p, rates, pp, vh, g) = (&self.p, &self.rates, &self.plastic_power, &self.vh, self.body_force);
         // One pass, summed over a tree fixed by the particle count (the same bits on any
-        // number of threads).
+        // number of threads). The forces from outside the body do work at the step's mean
+        // velocity (v_n + v_{n+1})/2, which makes the change of kinetic energy exactly the
+        // work of all forces: what the penalty springs do differently from a continuous
+        // spring then shows in their own line, not in the residual.
         let sums = fixed_sum(p.len(), Par::Rayon, |i| {
-            let (f, f_t) = (p.f_ext[i], p.f_fric[i]);
+            // Friction acts where a contact force does (a particle apart from the body may
+            // keep its friction force as the memory of its next contact).
+            let f = p.f_ext[i];
+            let f_t = if f != Vector2::zeros() { p.f_fric[i] } else { Vector2::zeros() };
             let f_n = f - f_t;
-            let (v, xdot) = (vh[i], rates[i].dx);
+            let clamped = p.flags[i] & flags::CLAMPED != 0;
+            let v = if clamped { Vector2::zeros() } else { p.v[i] - rates[i].dv * (0.5 * dt) };
+            let xdot = rates[i].dx;
             [
                 rates[i].av_power,
                 pp[i][0] * p.mass[i],
@@ -1069,8 +1096,8 @@ impl Solid {
                 f.dot(&vb),
                 p.mass[i] * g.dot(&v),
                 -f_t.dot(&(v - vb)),
-                -f_n.dot(&(xdot - vb)),
-                f_n.dot(&(xdot - v)),
+                -f_n.dot(&(xdot - vb)) - f_n.dot(&(v - vh[i])),
+                f_n.dot(&(xdot - vh[i])),
             ]
         });
         let e = &mut self.energy;
@@ -1284,7 +1311,7 @@ mod tests {
     }
 
     /// The pair pass (four pairs per lane operation) against the momentum equation, XSPH,
-    /// the velocity gradient, continuity and the Jaumann rate of `mechanics.md`, each
+    /// the velocity gradient, continuity and the Jaumann rate of `docs/model.md`, each
     /// evaluated one pair at a time and summed in the pass's four parts, to the bit: a
     /// block sheared and squeezed for a few steps, so that stresses, artificial stress and
     /// approaching and receding pairs all occur.
@@ -1299,7 +1326,8 @@ mod tests {
             let (sx, sy) = (p.x[i].x / (nx as f64 * dx), p.x[i].y / (ny as f64 * dx));
             p.v[i] = Vector2::new(3.0 * sy - 1.5, 0.7 - 2.0 * sx);
         }
-        let mut s = Solid::new(p, mat, SolidParams::standard(dx));
+        let params = SolidParams { artificial_stress: ARTIFICIAL_STRESS, ..SolidParams::standard(dx) };
+        let mut s = Solid::new(p, mat, params);
         for _ in 0..29 {
             s.step().expect("a stable step");
         }

@@ -1,7 +1,7 @@
 //! The heat equation coupled to the solid: temperatures advanced in the same
 //! predictor–corrector step as the mechanics, the surface flags recomputed every step from
 //! λ, plastic and frictional heat as sources, the boundary conditions of the chosen
-//! thermal model, and the energy audit of `thermal.md`.
+//! thermal model, and the energy audit of `docs/model.md`.
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -34,7 +34,7 @@ pub struct ThermalSetup {
 }
 
 impl ThermalSetup {
-    /// The model of `thermal.md` with the constants of `cases.md`: the reference model
+    /// The model of `docs/model.md` with the constants of `cases/`: the reference model
     /// is insulated (no Dirichlet, no losses), the enhanced one holds clamped layers at T∞
     /// and loses heat by convection (h_c = 50 W m⁻² K⁻¹) and radiation (ε = 0.3).
     pub fn standard(model: ThermalModel, ambient: f64) -> Self {
@@ -53,7 +53,7 @@ impl ThermalSetup {
 }
 
 /// The conduction interval k of [`ThermalSetup::standard`], in mechanical steps. The
-/// thermal step limit is about 10³ mechanical steps in the cases of `cases.md`; the
+/// thermal step limit is about 10³ mechanical steps in the cases of `cases/`; the
 /// verification suite (`thermal_subcycling`) measures what k changes in a short cut.
 pub const CONDUCTION_EVERY: u32 = 50;
 
@@ -239,7 +239,7 @@ impl Thermal {
     }
 
     /// Δt_th = 0.2 Δx² / α_max with α = k / (ρ c_p) over the workpiece (at ρ0) and the
-    /// tool (`mechanics.md`) \[s\].
+    /// tool (`docs/model.md`) \[s\].
     pub fn step_limit(&self, rho0: f64) -> f64 {
         let mut alpha = self.conductivity / (rho0 * self.specific_heat);
         if let Some(t) = &self.tool {

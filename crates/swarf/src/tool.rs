@@ -1,6 +1,6 @@
 //! The cutting tool: a rigid convex polygon with a circular cutting edge, moving at constant
 //! velocity, with penalty contact and Coulomb friction against the workpiece particles
-//! (`shared/spec/mechanics.md`, `cases.md`).
+//! (`docs/model.md`, "Contact and friction").
 //!
 //! Geometry, in the workpiece frame at t = 0: the rake face leads (it faces +x, the
 //! cutting direction) and is tilted back by the rake angle γ; the flank face rises
@@ -260,6 +260,12 @@ pub struct ToolContact {
     pub velocity: Vector2<f64>,
     /// Penalty factor κ [–] (0.1 in `docs/model.md`).
     pub kappa: f64,
+    /// Normal damping ζ [–]: a dashpot on the normal approach speed at this fraction of the
+    /// critical damping 2 sqrt(k m) of a particle on its spring (0: none).
+    pub damping: f64,
+    /// Steps out of contact that a particle's friction force survives, to be the stick
+    /// predictor's start when it touches again (0: reset on leaving).
+    pub keep_history: u16,
     /// The friction law.
     pub friction: Friction,
     /// Fraction of frictional work turned into heat η [–].
@@ -292,6 +298,8 @@ impl ToolContact {
             geometry,
             velocity,
             kappa,
+            damping: 0.0,
+            keep_history: 0,
             friction,
             heat_fraction,
             flow,
@@ -314,7 +322,7 @@ impl ExternalForces for ToolContact {
         let shift = self.displacement(t);
         let (geo, vt, kappa, law, eta) =
             (self.geometry.outline(), self.velocity, self.kappa, self.friction, self.heat_fraction);
-        let flow = self.flow;
+        let (flow, zeta, keep) = (self.flow, self.damping, self.keep_history);
         let (mass, rho, eps_p, eps_dot, temp) = (&state.mass, &state.rho, &state.eps_p, &state.eps_dot, &state.temp);
         // k w = σ_y/√3 · sqrt(m/ρ) of particle i: what a sheared layer of it carries.
         let shear_capacity =
@@ -327,14 +335,18 @@ impl ExternalForces for ToolContact {
             &mut state.q_fric[..],
             &mut state.contact[..],
             &mut state.contact_steps[..],
+            &mut state.apart_steps[..],
         )
             .into_par_iter()
             .enumerate()
             .with_min_len(512)
-            .map(|(i, (f_ext, f_fric, q_fric, code, steps))| match geo.penetration(x[i] - shift) {
+            .map(|(i, (f_ext, f_fric, q_fric, code, steps, apart))| match geo.penetration(x[i] - shift) {
                 None => {
                     *f_ext = Vector2::zeros();
-                    *f_fric = Vector2::zeros();
+                    *apart = apart.saturating_add(1);
+                    if *apart > keep {
+                        *f_fric = Vector2::zeros();
+                    }
                     *q_fric = 0.0;
                     *code = 0;
                     // An episode that ends here is marked by its negated length until the
@@ -343,11 +355,14 @@ impl ExternalForces for ToolContact {
                     0.0
                 }
                 Some(pen) => {
+                    *apart = 0;
                     let m = mass[i];
                     let n = pen.normal;
-                    // f_N = −κ m g_N n / Δt², along the outward normal.
-                    let f_n = n * (-kappa * m * pen.gap / (dt * dt));
                     let v_rel = v[i] - vt;
+                    // f_N = −κ m g_N n / Δt² − c (v_rel·n) n along the outward normal, with
+                    // the dashpot c = 2ζ m sqrt(κ) / Δt; never pulling.
+                    let push = -kappa * m * pen.gap / (dt * dt) - zeta * 2.0 * m * kappa.sqrt() / dt * v_rel.dot(&n);
+                    let f_n = n * push.max(0.0);
                     let v_slip = v_rel - n * v_rel.dot(&n);
                     // The old friction force, without its normal part (the normal may turn).
                     let old = *f_fric - n * f_fric.dot(&n);
@@ -387,8 +402,10 @@ impl ExternalForces for ToolContact {
             let f_n = f - f_t;
             force -= f;
             count += 1;
-            // The spring's energy |f_N|² / 2k with k = κ m / Δt².
-            stored += f_n.norm_squared() * dt * dt / (2.0 * kappa * mass[i]);
+            // The spring's energy ½ k g² with k = κ m / Δt² (its dashpot holds none).
+            if let Some(pen) = geo.penetration(x[i] - shift) {
+                stored += 0.5 * kappa * mass[i] * pen.gap * pen.gap / (dt * dt);
+            }
             match feature {
                 Feature::Rake => {
                     step.rake_normal -= f_n;
