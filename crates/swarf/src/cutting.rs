@@ -31,7 +31,7 @@ pub struct Summary {
     pub rake_friction_ratio: f64,
     /// The fraction of rake contacts slipping over the steady window [–].
     pub rake_slip_fraction: f64,
-    /// The mean length of the contact episodes that ended in the steady window [steps].
+    /// The mean length of the contact episodes that ended in the steady window \[steps\].
     pub mean_contact_episode_steps: f64,
     /// The mean slip speed the law saw at the rake contacts it held sticking [m/s].
     pub rake_stick_tangential_speed_m_per_s: f64,
@@ -39,7 +39,7 @@ pub struct Summary {
     /// particle's state and w = sqrt(m/ρ) [N/mm].
     pub rake_friction_bound_n_per_mm: f64,
     /// From the edge, how far along the rake face the contacts stick (at least half of
-    /// them in every bin of Δx) over the steady window [mm].
+    /// them in every bin of Δx) over the steady window \[mm\].
     pub sticking_length_mm: f64,
     /// The steady window [mm of cut].
     pub steady_window_mm: [f64; 2],
