@@ -93,6 +93,7 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         "rake_stick_tangential_speed_m_per_s",
         "rake_friction_bound_n_per_mm",
         "sticking_length_mm",
+        "friction_law",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }

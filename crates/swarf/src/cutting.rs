@@ -83,8 +83,10 @@ pub struct Summary {
     pub threads: usize,
     /// "reference" or "enhanced".
     pub thermal_model: String,
-    /// Friction coefficient.
+    /// The friction coefficient `contact.friction` (μ, μ₀ or a of the law).
     pub friction: f64,
+    /// The friction law `contact.law`.
+    pub friction_law: String,
     /// Heat generated (plastic, frictional) and lost (surface, Dirichlet) [J/m].
     pub heat_j_per_m: [f64; 4],
     /// The tool's work ∫ F · v_tool dt [J/m].
@@ -839,6 +841,7 @@ fn drive_in_pool(
             ModelName::Enhanced => "enhanced".into(),
         },
         friction: case.contact.friction,
+        friction_law: case.contact.law.as_str().into(),
         heat_j_per_m: [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed],
         mechanical_work_j_per_m: books.work,
         mechanical_parts_j_per_m: books.parts().iter().map(|(k, v)| (k.to_string(), *v)).collect(),
