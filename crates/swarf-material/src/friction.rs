@@ -177,39 +177,32 @@ pub fn stick_slip<const D: usize>(
     }
 }
 
-/// [`stick_slip`] under Coulomb's law, limit μ |f_N|.
-#[inline]
-pub fn coulomb_friction<const D: usize>(
-    f_old: [f64; D],
-    v_t: [f64; D],
-    f_n: f64,
-    mu: f64,
-    kappa: f64,
-    mass: f64,
-    dt: f64,
-) -> FrictionState<D> {
-    stick_slip(f_old, v_t, mu * f_n.abs(), kappa, mass, dt)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// The stick predictor under Coulomb's law μ for a normal force `f_n`, with κ = 0.1,
+    /// m = 10⁻⁶ kg and Δt = 10⁻⁹ s.
+    fn coulomb_friction(f_old: [f64; 2], v_t: [f64; 2], f_n: f64, mu: f64) -> FrictionState<2> {
+        let limit = Coulomb { mu }.limit(&state(f_n, 0.0, 300.0, f64::INFINITY));
+        stick_slip(f_old, v_t, limit, 0.1, 1e-6, 1e-9)
+    }
+
     #[test]
     fn stick_then_slip() {
         // Small slip velocity: the predictor stays inside the cone and opposes the slip.
-        let s = coulomb_friction([0.0, 0.0], [1e-3, 0.0], 10.0, 0.5, 0.1, 1e-6, 1e-9);
+        let s = coulomb_friction([0.0, 0.0], [1e-3, 0.0], 10.0, 0.5);
         assert!(!s.slipping);
         assert!((s.force[0] + 0.1 * 1e-6 / 1e-9 * 1e-3).abs() < 1e-12);
         // Large slip: the force sits on the cone |f_t| = μ |f_N|, against the slip.
-        let s = coulomb_friction([0.0, 0.0], [10.0, 0.0], -10.0, 0.5, 0.1, 1e-6, 1e-9);
+        let s = coulomb_friction([0.0, 0.0], [10.0, 0.0], -10.0, 0.5);
         assert!(s.slipping);
         assert!((s.force[0] + 5.0).abs() < 1e-12 && s.force[1] == 0.0);
         // Frictionless contact carries no tangential force.
-        let s = coulomb_friction([1.0, 2.0], [0.0, 0.0], 10.0, 0.0, 0.1, 1e-6, 1e-9);
+        let s = coulomb_friction([1.0, 2.0], [0.0, 0.0], 10.0, 0.0);
         assert_eq!(s.force, [0.0, 0.0]);
         // Memory: the old force is kept when the particle stops slipping.
-        let s = coulomb_friction([0.3, 0.0], [0.0, 0.0], 10.0, 0.5, 0.1, 1e-6, 1e-9);
+        let s = coulomb_friction([0.3, 0.0], [0.0, 0.0], 10.0, 0.5);
         assert_eq!(s.force, [0.3, 0.0]);
         assert!(!s.slipping);
     }

@@ -31,7 +31,7 @@ mod radial_return;
 pub use elastic::Elastic;
 pub use friction::{
     ContactState, Coulomb, CoulombShearCap, Friction, FrictionLaw, FrictionState, TemperatureCoulomb, VelocityCoulomb,
-    coulomb_friction, stick_slip,
+    stick_slip,
 };
 pub use johnson_cook::{FlowStress, JohnsonCook};
 pub use radial_return::{

@@ -542,6 +542,9 @@ mod tests {
         assert_eq!(p.f_ext[1], Vector2::zeros());
         assert_eq!(c.in_contact, 1);
         assert!((c.force + f).norm() < 1e-15 * f.norm());
+        // The split by feature adds up to the total: here all of it on the rake face.
+        assert!((c.last.total() - c.force).norm() < 1e-15 * f.norm());
+        assert_eq!(c.last.rake_contacts, 1);
         assert!((c.max_penetration - 1e-9).abs() < 1e-15);
         // The tool moves in +x: later the same point is deeper inside.
         c.apply(2e-7, dt, &x, &v, &mut p);
