@@ -1,7 +1,8 @@
 //! Contact suites: a block of workpiece particles pressed onto a tool feature by a known
 //! load and dragged along it, through the production contact (`swarf::tool::ToolContact`)
 //! and solver. Known answers: sliding friction over normal force is the law's μ; below
-//! the limit the block holds; the normal force is steady while it slides.
+//! the limit the block holds; the normal force is steady while it slides; a plastic block
+//! whose friction limit exceeds its shear strength transmits its shear yield stress.
 
 use nalgebra::Vector2;
 use swarf::Particles;
@@ -36,6 +37,9 @@ impl Face {
 struct Slide {
     /// Σ|f_t| / Σ|f_N| over the contacts and the steps of the window.
     friction_ratio: f64,
+    /// Σ|f_t| / (n Δx) over the n contacts at least the block's height from its ends, mean
+    /// over the window: the shear traction away from the free ends \[Pa\].
+    inner_shear_traction: f64,
     /// The standard deviation of the total normal force over its mean, step by step.
     normal_fluctuation: f64,
     /// The block's mean displacement along the face over the window, over Δx.
@@ -50,31 +54,38 @@ struct Slide {
 
 const DX: f64 = 7.5e-6;
 /// The block: particles along the face and across it.
-const ALONG: usize = 8;
-const ACROSS: usize = 6;
+const BLOCK: (usize, usize) = (8, 6);
+/// The sheared block: long against its height, so that most of its base lies away from
+/// the free ends, where the shear traction falls to zero.
+const SHEARED: (usize, usize) = (32, 8);
 /// The mean normal traction the load presses the block with \[Pa\].
 const PRESSURE: f64 = 100e6;
+/// Steps over which the load comes on, as ½(1 − cos(π k / SETTLE)): slowly and smoothly
+/// against the block's bounce period on its springs (about fifty steps), so that it settles
+/// without ringing.
+const SETTLE: u64 = 1000;
+/// Steps measured after the settling.
+const WINDOW: u64 = 2000;
+/// The holder's damping rate times Δt. The holder damps the block's mean velocity (across
+/// the face always, along it while the tool slides) relative to its steady motion: it
+/// stills the block's rigid bounce and does no work once the block moves steadily. At ten
+/// times this rate it feeds the friction-coupled modes of the block instead (the normal
+/// force then swings by 30 % at μ = 1).
+const HOLDER_DAMPING: f64 = 0.01;
 
-/// A tool whose faces are long against the block and whose edge arc is wide enough that
-/// the block sees it nearly flat over the window.
+/// The tool. Its faces are long against the block. The edge radius is large against the
+/// block, so that over the slide the block (which rolls about the arc's centre, see
+/// [`slide_with`]) turns through about a degree.
 fn geometry() -> ToolGeometry {
-    ToolGeometry {
-        rake: 0.0,
-        clearance: 7f64.to_radians(),
-        edge_radius: 1e-3,
-        size: 3e-3,
-        edge: Vector2::new(0.0, 0.0),
-    }
+    ToolGeometry { rake: 0.0, clearance: 7f64.to_radians(), edge_radius: 5e-3, size: 0.1, edge: Vector2::new(0.0, 0.0) }
 }
 
 /// A point on the feature, its outward normal and the tangent the tool slides along.
 fn frame(g: &ToolGeometry, face: Face) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
     let perp = |n: Vector2<f64>| Vector2::new(-n.y, n.x);
     match face {
-        Face::Rake => (g.rake_tangent() + g.rake_direction() * (0.5 * g.size), g.rake_normal(), g.rake_direction()),
-        Face::Flank => {
-            (g.flank_tangent() + g.flank_direction() * (0.5 * g.size), g.flank_normal(), g.flank_direction())
-        }
+        Face::Rake => (g.rake_tangent() + g.rake_direction() * 2e-3, g.rake_normal(), g.rake_direction()),
+        Face::Flank => (g.flank_tangent() + g.flank_direction() * 2e-3, g.flank_normal(), g.flank_direction()),
         Face::Edge => {
             let n = (g.rake_normal() + g.flank_normal()).normalize();
             (g.arc_centre() + n * g.edge_radius, n, perp(n))
@@ -82,65 +93,123 @@ fn frame(g: &ToolGeometry, face: Face) -> (Vector2<f64>, Vector2<f64>, Vector2<f
     }
 }
 
-/// Presses an elastic Ti6Al4V block onto `face` with the traction [`PRESSURE`] and a
-/// tangential load `hold` × the normal load against the tool's motion, the tool sliding at
-/// `speed` along the face under Coulomb friction `mu`; measures over the steps after
-/// `settle` up to `steps`.
-fn slide(face: Face, mu: f64, speed: f64, hold: f64, steps: u64, settle: u64) -> Slide {
-    slide_with(face, mu, speed, hold, steps, settle, 1, SolidParams::standard(DX).xsph, 0.0)
+/// The block's material: Ti6Al4V, elastic, or perfectly plastic at its initial yield
+/// stress at 300 K.
+fn material(plastic: bool) -> presets::Material {
+    let mut mat = presets::ti6al4v();
+    if plastic {
+        let jc = &mut mat.johnson_cook;
+        jc.a = jc.sigma(0.0, 0.0, 300.0);
+        (jc.b, jc.c) = (0.0, 0.0);
+        jc.t_ref = 300.0;
+    } else {
+        mat.johnson_cook.a = 1e30;
+    }
+    mat
+}
+
+/// How the block is loaded along the face.
+#[derive(Clone, Copy, Debug)]
+enum Hold {
+    /// A uniform load of this multiple of μ times the normal load, against the tool's
+    /// motion.
+    Load(f64),
+    /// The block's top layer held in place (clamped): the block is sheared between it and
+    /// the tool, whatever the friction.
+    Clamped,
+}
+
+/// Presses an elastic Ti6Al4V block onto `face` with the traction [`PRESSURE`], holds it
+/// by `hold`, the tool sliding at `speed` along the face under Coulomb friction `mu`;
+/// measures over [`WINDOW`] steps after [`SETTLE`].
+fn slide(face: Face, mu: f64, speed: f64, hold: Hold) -> Slide {
+    slide_with(face, mu, speed, hold, 1, SolidParams::standard(DX).xsph, false, BLOCK)
 }
 
 /// As [`slide`], with the time step divided by `refine` (and `refine` times the steps),
-/// XSPH factor `xsph` and the contact's normal damping `damping`.
+/// XSPH factor `xsph`, a perfectly plastic block if `plastic`, `(along, across)` particles.
 #[allow(clippy::too_many_arguments)]
 fn slide_with(
     face: Face,
     mu: f64,
     speed: f64,
-    hold: f64,
-    steps: u64,
-    settle: u64,
+    hold: Hold,
     refine: u64,
     xsph: f64,
-    damping: f64,
+    plastic: bool,
+    (along, across): (usize, usize),
 ) -> Slide {
-    let (steps, settle) = (steps * refine, settle * refine);
-    let mut mat = presets::ti6al4v();
-    mat.johnson_cook.a = 1e30;
+    let mat = material(plastic);
     let g = geometry();
-    let (p0, n, t) = frame(&g, face);
+    let (p0, n0, t0) = frame(&g, face);
     let mut p = Particles::default();
     let rho = mat.elastic.density;
-    for a in 0..ALONG {
-        for b in 0..ACROSS {
-            // The first layer on the feature: the load presses it in from the start.
-            let x = p0 + t * ((a as f64 - 0.5 * (ALONG - 1) as f64) * DX) + n * (b as f64 * DX);
-            p.push(x, rho, rho * DX * DX, 300.0);
+    for a in 0..along {
+        for b in 0..across {
+            // The first layer on the feature: the load presses it in from the start. On
+            // the arc the block's base follows the arc (its layers on circles about the
+            // arc's centre, their spacing along the arc Δx at the base).
+            let s = (a as f64 - 0.5 * (along - 1) as f64) * DX;
+            let i = if face == Face::Edge {
+                let r = g.edge_radius + b as f64 * DX;
+                let phi = s / g.edge_radius;
+                let x = g.arc_centre() + (n0 * phi.cos() + t0 * phi.sin()) * r;
+                p.push(x, rho, rho * DX * DX * r / g.edge_radius, 300.0)
+            } else {
+                p.push(p0 + t0 * s + n0 * (b as f64 * DX), rho, rho * DX * DX, 300.0)
+            };
+            if matches!(hold, Hold::Clamped) && b == across - 1 {
+                p.flags[i] |= swarf::particles::flags::CLAMPED;
+            }
         }
     }
-    let mass = rho * DX * DX * (ALONG * ACROSS) as f64;
-    let normal_load = PRESSURE * ALONG as f64 * DX;
-    let g_n = normal_load / mass;
+    let mass: f64 = p.mass.iter().sum();
+    let g_n = PRESSURE * along as f64 * DX / mass;
     let mut params = SolidParams::standard(DX);
-    params.plasticity = false;
+    params.plasticity = plastic;
     params.speed_ref = speed;
     params.xsph = xsph;
     let mut solid = Solid::new(p, mat, params);
     solid.dt /= refine as f64;
-    let mut contact = ToolContact::new(g, t * speed, 0.1, Friction::Coulomb(Coulomb { mu }), 1.0, mat.johnson_cook);
-    contact.damping = damping;
+    let dt = solid.dt;
+    let (settle, steps) = (SETTLE * refine, (SETTLE + WINDOW) * refine);
+    // The block is held while the tool slides under it. On a face it rests; on the arc it
+    // rolls about the arc's moving centre c + v τ t at ω = −v/R, which keeps its base on
+    // the arc and its centre in place: its steady velocity is v t + ω ẑ × (x − c − v τ t).
+    let omega = if face == Face::Edge { -speed / g.edge_radius } else { 0.0 };
+    let steady = |x: Vector2<f64>, tau: f64| {
+        let r = x - g.arc_centre() - t0 * (speed * tau);
+        if face == Face::Edge { t0 * speed + Vector2::new(-r.y, r.x) * omega } else { Vector2::zeros() }
+    };
+    for i in 0..solid.p.len() {
+        solid.p.v[i] = steady(solid.p.x[i], 0.0);
+    }
+    let mut contact = ToolContact::new(g, t0 * speed, 0.1, Friction::Coulomb(Coulomb { mu }), 1.0, mat.johnson_cook);
     let centre = |s: &Solid| s.p.x.iter().sum::<Vector2<f64>>() / s.p.len() as f64;
     let velocity = |s: &Solid| s.p.v.iter().sum::<Vector2<f64>>() / s.p.len() as f64;
     let (mut sum_t, mut sum_n) = (0.0, 0.0);
     let mut normals = Vec::new();
-    let mut start = Vector2::zeros();
+    let at_rest = centre(&solid);
+    let mut start = at_rest;
     let mut slip = 0.0;
     let mut failed = None;
+    let (mut inner_sum, mut inner_count) = (0.0, 0usize);
+    let inner = 0.5 * (along - 1) as f64 * DX - across as f64 * DX;
     for k in 0..steps {
-        // The load comes on over the settling steps, slowly against the bounce period of
-        // the block on its springs (about 50 steps), so that it settles without bouncing.
-        let ramp = (k as f64 / settle as f64).min(1.0);
-        solid.body_force = (-n * g_n - t * (hold * mu * g_n)) * ramp;
+        let ramp = 0.5 - 0.5 * (std::f64::consts::PI * (k as f64 / settle as f64).min(1.0)).cos();
+        // On the arc the load turns with the block, by θ = ω τ.
+        let theta = omega * solid.time;
+        let (n, t) = (n0 * theta.cos() + t0 * theta.sin(), t0 * theta.cos() - n0 * theta.sin());
+        let dv = velocity(&solid) - steady(centre(&solid), solid.time);
+        let damper = HOLDER_DAMPING / refine as f64 / dt;
+        let along = match hold {
+            Hold::Load(h) => {
+                let damped = if speed > 0.0 { damper * dv.dot(&t) } else { 0.0 };
+                -(h * mu * g_n * ramp) - damped
+            }
+            Hold::Clamped => 0.0,
+        };
+        solid.body_force = -n * (g_n * ramp + damper * dv.dot(&n)) + t * along;
         if let Err(e) = solid.step_with(&mut contact) {
             failed = Some(e.to_string());
             break;
@@ -155,12 +224,16 @@ fn slide_with(
                     let f_t = solid.p.f_fric[i];
                     ft += f_t.norm();
                     fn_ += (solid.p.f_ext[i] - f_t).norm();
+                    if (solid.p.x[i] - at_rest).dot(&t).abs() <= inner {
+                        inner_sum += f_t.norm();
+                        inner_count += 1;
+                    }
                 }
             }
             sum_t += ft;
             sum_n += fn_;
             normals.push(fn_);
-            slip += (t * speed - velocity(&solid)).dot(&t);
+            slip += (t0 * speed - velocity(&solid)).dot(&t);
         }
     }
     let m = normals.len().max(1) as f64;
@@ -168,8 +241,9 @@ fn slide_with(
     let var = normals.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / m;
     Slide {
         friction_ratio: sum_t / sum_n,
+        inner_shear_traction: inner_sum / (inner_count.max(1) as f64 * DX),
         normal_fluctuation: var.sqrt() / mean,
-        tangential_travel_over_dx: (centre(&solid) - start).dot(&t) / DX,
+        tangential_travel_over_dx: (centre(&solid) - start).dot(&t0) / DX,
         slip_speed: slip / m,
         books: solid.energies().audit(),
         failed,
@@ -177,7 +251,8 @@ fn slide_with(
 }
 
 /// Friction against its law on the rake face, the flank face and the edge arc; a block
-/// held below the limit; the normal force while sliding.
+/// held below the limit; the normal force while sliding; a plastic block whose friction
+/// the chip's shear strength caps; the books of a frictionless slide.
 pub fn contact_sliding(opts: &Options, r: &mut Report) {
     let case = "contact_sliding";
     let (mus, speeds, faces): (&[f64], &[f64], &[Face]) = if opts.quick {
@@ -185,50 +260,68 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     } else {
         (&[0.1, 0.35, 0.65, 1.0], &[1.0, 10.0, 50.0], &[Face::Rake, Face::Flank, Face::Edge])
     };
-    let (steps, settle) = (2500, 500);
     let (mut worst_ratio, mut worst_fluct): (f64, f64) = (0.0, 0.0);
     let mut stable = true;
+    let mut check = |tag: &str, s: &Slide| {
+        if let Some(e) = &s.failed {
+            eprintln!("{case} {tag}: {e}");
+            stable = false;
+        }
+    };
     for &face in faces {
         for &mu in mus {
             for &v in speeds {
-                let s = slide(face, mu, v, 1.0, steps, settle);
+                // Loaded along the face by μ times the normal load: the block rests while
+                // the tool slides under it.
+                let s = slide(face, mu, v, Hold::Load(1.0));
                 let tag = format!("{}_mu{mu}_v{v}", face.name());
-                if let Some(e) = &s.failed {
-                    eprintln!("{case} {tag}: {e}");
-                    stable = false;
-                    continue;
-                }
-                let err = (s.friction_ratio / mu - 1.0).abs();
+                check(&tag, &s);
                 r.num(case, &format!("friction_ratio_{tag}"), s.friction_ratio);
+                r.num(case, &format!("normal_force_fluctuation_{tag}"), s.normal_fluctuation);
                 r.num(case, &format!("slip_speed_m_s_{tag}"), s.slip_speed);
-                worst_ratio = worst_ratio.max(err);
+                worst_ratio = worst_ratio.max((s.friction_ratio / mu - 1.0).abs());
                 worst_fluct = worst_fluct.max(s.normal_fluctuation);
             }
         }
     }
-    r.expect(case, "stable", stable, true);
     r.below(case, "friction_ratio_rel_error_max", worst_ratio, 0.02);
-    // The normal force rings with the block's elastic modes and its bounce on the penalty
-    // springs; the target is 5 %, not met yet, so reported (docs/verification.md). With
-    // a critically damped dashpot on each spring (ζ = 1), for comparison.
-    r.num(case, "normal_force_fluctuation_rel", worst_fluct);
-    let damped = slide_with(Face::Rake, 0.35, 10.0, 1.0, steps, settle, 1, SolidParams::standard(DX).xsph, 1.0);
-    r.num(case, "normal_force_fluctuation_rel_damped_rake_mu0.35_v10", damped.normal_fluctuation);
-    // A tangential load of 0.9 μ N with the tool at rest: the block should stay where it
-    // is (target 0.01 Δx, not met yet, so reported).
+    r.below(case, "normal_force_fluctuation_rel", worst_fluct, 0.05);
+    // A tangential load of 0.9 μ N with the tool at rest: the block stays where it is.
     let mut hold: f64 = 0.0;
     for &face in faces {
         for &mu in mus {
-            let s = slide(face, mu, 0.0, 0.9, steps, settle);
+            let s = slide(face, mu, 0.0, Hold::Load(0.9));
+            check(&format!("hold_{}_mu{mu}", face.name()), &s);
             hold = hold.max(s.tangential_travel_over_dx.abs());
         }
     }
-    r.num(case, "stick_slip_over_dx", hold);
-    let damped = slide_with(Face::Rake, 0.35, 0.0, 0.9, steps, settle, 1, SolidParams::standard(DX).xsph, 1.0);
-    r.num(case, "stick_slip_over_dx_damped_rake_mu0.35", damped.tangential_travel_over_dx.abs());
+    r.below(case, "stick_slip_over_dx", hold, 0.01);
+    // A perfectly plastic block, its top layer held, the tool sliding under it at 1 m/s
+    // with μ σ_n ten times the shear yield stress k = σ_y/√3: the block shears, and away
+    // from its free ends the contact transmits k per unit length of contact.
+    let k = material(true).johnson_cook.a / 3f64.sqrt();
+    let s = slide_with(
+        Face::Rake,
+        10.0 * k / PRESSURE,
+        1.0,
+        Hold::Clamped,
+        1,
+        SolidParams::standard(DX).xsph,
+        true,
+        SHEARED,
+    );
+    check("shear_cap", &s);
+    r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
+    r.num(case, "shear_cap_k_pa", k);
+    // The target is 5 %, not met: the contact layer is a free surface of the SPH block,
+    // and the pair forces across its half kernel carry less than its stress (on the
+    // lattice Σ_j 2 V_j ∂W/∂y over the half plane is 0.82 of 1/Δx); so reported
+    // (docs/verification.md).
+    r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
+    r.expect(case, "stable", stable, true);
     // The books of a frictionless slide without XSPH: the tool and the load's work against
     // the kinetic, elastic, viscous and spring lines, at Δt and Δt/2.
-    let books = |refine| slide_with(Face::Rake, 0.0, 10.0, 0.0, steps, settle, refine, 0.0, 0.0).books;
+    let books = |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, 0.0, false, BLOCK).books;
     let (coarse, fine) = (books(1), books(2));
     r.num(case, "books_work_j_per_m", coarse.work);
     r.num(case, "books_contact_spring_j_per_m", coarse.contact_spring);

@@ -152,11 +152,18 @@ pub struct FrictionState<const D: usize> {
     pub slipping: bool,
 }
 
-/// One step of the stick predictor and the return to the law's limit. `f_old`: the
-/// particle's friction force of the previous step (zero on first contact) \[N\]; `v_t`: the
-/// tangential slip velocity relative to the surface [m s⁻¹]; `limit` ≥ 0: the law's f_max
-/// \[N\]; `kappa`: the penalty factor of the tangential spring κ m / Δt² [–]; `mass` \[kg\];
-/// `dt` \[s\].
+/// One step of the contact's friction. `f_old`: the particle's friction force of the
+/// previous step (zero on first contact) \[N\]; `v_t`: the tangential slip velocity
+/// relative to the surface [m s⁻¹]; `limit` ≥ 0: the law's f_max \[N\]; `kappa`: the
+/// penalty factor of the tangential spring κ m / Δt² [–]; `mass` \[kg\]; `dt` \[s\];
+/// `sliding`: the contact slipped at the previous step.
+///
+/// A contact that slipped and still slides the same way (v_t · f_old < 0) keeps sliding:
+/// f_t = −limit v_t / |v_t|, on the limit whatever the normal force did since. Otherwise
+/// the stick predictor f* = f_old − (κ m / Δt) v_t, returned to the limit where |f*| > limit.
+/// A sliding contact so leaves the limit only when its slip reverses, as in Coulomb's law;
+/// without the first rule it would lag below the limit whenever its normal force grows by
+/// more than κ m |v_t| / Δt in a step, and read as sticking while it slides.
 #[inline]
 pub fn stick_slip<const D: usize>(
     f_old: [f64; D],
@@ -165,10 +172,17 @@ pub fn stick_slip<const D: usize>(
     kappa: f64,
     mass: f64,
     dt: f64,
+    sliding: bool,
 ) -> FrictionState<D> {
+    let norm = |a: &[f64; D]| a.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let along: f64 = (0..D).map(|c| v_t[c] * f_old[c]).sum();
+    if sliding && along < 0.0 {
+        let s = limit / norm(&v_t);
+        return FrictionState { force: std::array::from_fn(|c| -v_t[c] * s), slipping: true };
+    }
     let k = kappa * mass / dt;
     let trial: [f64; D] = std::array::from_fn(|c| f_old[c] - k * v_t[c]);
-    let mag = trial.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mag = norm(&trial);
     if mag > limit {
         let s = if mag > 0.0 { limit / mag } else { 0.0 };
         FrictionState { force: std::array::from_fn(|c| trial[c] * s), slipping: true }
@@ -185,7 +199,7 @@ mod tests {
     /// m = 10⁻⁶ kg and Δt = 10⁻⁹ s.
     fn coulomb_friction(f_old: [f64; 2], v_t: [f64; 2], f_n: f64, mu: f64) -> FrictionState<2> {
         let limit = Coulomb { mu }.limit(&state(f_n, 0.0, 300.0, f64::INFINITY));
-        stick_slip(f_old, v_t, limit, 0.1, 1e-6, 1e-9)
+        stick_slip(f_old, v_t, limit, 0.1, 1e-6, 1e-9, false)
     }
 
     #[test]
@@ -248,11 +262,30 @@ mod tests {
     /// The return puts the force on the law's limit, whatever the law.
     #[test]
     fn stick_slip_returns_to_the_limit() {
-        let s = stick_slip([0.0, 0.0], [3.0, 4.0], 400.0, 0.1, 1e-6, 1e-9);
+        let s = stick_slip([0.0, 0.0], [3.0, 4.0], 400.0, 0.1, 1e-6, 1e-9, false);
         assert!(s.slipping);
         let mag = (s.force[0] * s.force[0] + s.force[1] * s.force[1]).sqrt();
         assert!((mag - 400.0).abs() < 1e-12);
         // Against the slip, along it.
         assert!((s.force[0] / s.force[1] - 0.75).abs() < 1e-12 && s.force[0] < 0.0);
+    }
+
+    /// A sliding contact stays on the limit while its slip keeps its direction, however its
+    /// normal force (so its limit) grew, and leaves it when the slip reverses.
+    #[test]
+    fn sliding_stays_on_the_limit_until_the_slip_reverses() {
+        // Last step on the limit of 500 against a slip along +x; the limit is now 600.
+        let s = stick_slip([-500.0, 0.0], [0.2, 0.0], 600.0, 0.1, 1e-6, 1e-9, true);
+        assert!(s.slipping);
+        assert!((s.force[0] + 600.0).abs() < 1e-12 && s.force[1] == 0.0);
+        // Without the sliding state the predictor lags: −500 − 100 · 0.2 = −520, stuck.
+        let s = stick_slip([-500.0, 0.0], [0.2, 0.0], 600.0, 0.1, 1e-6, 1e-9, false);
+        assert!(!s.slipping && (s.force[0] + 520.0).abs() < 1e-12);
+        // The slip turned: the spring unloads, −500 + 100 · 0.2.
+        let s = stick_slip([-500.0, 0.0], [-0.2, 0.0], 600.0, 0.1, 1e-6, 1e-9, true);
+        assert!(!s.slipping && (s.force[0] + 480.0).abs() < 1e-12);
+        // It slides along a direction that turned by 90°: the force follows the slip.
+        let s = stick_slip([-500.0, 0.0], [3.0, -4.0], 600.0, 0.1, 1e-6, 1e-9, true);
+        assert!(s.slipping && (s.force[0] + 360.0).abs() < 1e-12 && (s.force[1] - 480.0).abs() < 1e-12);
     }
 }

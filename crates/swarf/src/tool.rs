@@ -373,7 +373,8 @@ impl ExternalForces for ToolContact {
                         temperature: temp[i],
                         shear_capacity: if needs_capacity { shear_capacity(i) } else { f64::INFINITY },
                     };
-                    let s = stick_slip([old.x, old.y], [v_slip.x, v_slip.y], law.limit(&c), kappa, m, dt);
+                    let sliding = *code & CONTACT_SLIPPING != 0;
+                    let s = stick_slip([old.x, old.y], [v_slip.x, v_slip.y], law.limit(&c), kappa, m, dt, sliding);
                     let f_t = Vector2::new(s.force[0], s.force[1]);
                     *f_ext = f_n + f_t;
                     *f_fric = f_t;
