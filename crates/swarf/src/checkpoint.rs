@@ -10,7 +10,7 @@ use swarf_material::Deviator;
 /// The first bytes of a checkpoint file.
 pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
 /// The format version written and accepted.
-pub const VERSION: u64 = 4;
+pub const VERSION: u64 = 5;
 
 /// A checkpoint that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -93,6 +93,15 @@ impl Stored for Deviator {
     }
 }
 
+impl Stored for u64 {
+    fn put(&self, w: &mut Writer) {
+        w.u64(*self);
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        r.u64()
+    }
+}
+
 impl Stored for u32 {
     fn put(&self, w: &mut Writer) {
         w.u64(u64::from(*self));
@@ -145,6 +154,82 @@ impl Stored for bool {
             v => Err(r.error(&format!("{v} is not a flag"))),
         }
     }
+}
+
+impl<T: Stored, const N: usize> Stored for [T; N] {
+    fn put(&self, w: &mut Writer) {
+        self.iter().for_each(|x| x.put(w));
+    }
+    fn get(r: &mut Reader) -> Result<Self, CheckpointError> {
+        let mut out = Vec::with_capacity(N);
+        for _ in 0..N {
+            out.push(T::get(r)?);
+        }
+        out.try_into().map_err(|_| r.error("array of the wrong length"))
+    }
+}
+
+/// A field of a driver's or solver's state between steps, stored whole.
+pub trait Field {
+    /// Appends the field.
+    fn save(&self, w: &mut Writer);
+    /// Reads the field back in place; a vector keeps its length, which the case implies.
+    /// `what` names it in errors.
+    fn load(&mut self, r: &mut Reader, what: &str) -> Result<(), CheckpointError>;
+}
+
+impl<T: Stored> Field for T {
+    fn save(&self, w: &mut Writer) {
+        self.put(w);
+    }
+    fn load(&mut self, r: &mut Reader, _what: &str) -> Result<(), CheckpointError> {
+        *self = T::get(r)?;
+        Ok(())
+    }
+}
+
+impl<T: Stored> Field for Vec<T> {
+    fn save(&self, w: &mut Writer) {
+        w.slice(self);
+    }
+    fn load(&mut self, r: &mut Reader, what: &str) -> Result<(), CheckpointError> {
+        r.slice_into(self, what)
+    }
+}
+
+/// Declares a struct whose every field a checkpoint stores, in declaration order, through
+/// [`Field`]: `save_fields` and `load_fields` are generated from the declaration, so that
+/// no field can be left out of the checkpoint.
+#[macro_export]
+macro_rules! checkpointed_struct {
+    (
+        $(#[$meta:meta])*
+        $vis:vis struct $name:ident {
+            $( $(#[$doc:meta])* $fvis:vis $field:ident : $ty:ty ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        $vis struct $name {
+            $( $(#[$doc])* $fvis $field: $ty, )*
+        }
+
+        impl $name {
+            /// Appends every field, in declaration order.
+            #[allow(dead_code)]
+            $vis fn save_fields(&self, w: &mut $crate::checkpoint::Writer) {
+                $( $crate::checkpoint::Field::save(&self.$field, w); )*
+            }
+            /// Reads every field back, in declaration order.
+            #[allow(dead_code)]
+            $vis fn load_fields(
+                &mut self,
+                r: &mut $crate::checkpoint::Reader,
+            ) -> Result<(), $crate::checkpoint::CheckpointError> {
+                $( $crate::checkpoint::Field::load(&mut self.$field, r, stringify!($field))?; )*
+                Ok(())
+            }
+        }
+    };
 }
 
 /// Reads a checkpoint back, in the order it was written.

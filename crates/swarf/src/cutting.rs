@@ -405,7 +405,9 @@ fn contact_stats(c: &ContactStep) -> [f64; 8] {
 /// slipping contacts, summed over steps.
 type RakeBin = [f64; 4];
 
-/// The driver's own state between steps: sampling clocks and running sums.
+crate::checkpointed_struct! {
+/// The driver's own state between steps: sampling clocks and running sums (each field in
+/// the checkpoint, in this order).
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Driver {
     next_frame: f64,
@@ -430,49 +432,15 @@ struct Driver {
     rake_steady: Vec<RakeBin>,
     rake_steps: [u64; 2],
 }
+}
 
 impl Driver {
     fn new(bins: usize) -> Self {
         Self { rake_frame: vec![[0.0; 4]; bins], rake_steady: vec![[0.0; 4]; bins], ..Self::default() }
     }
-    fn save(&self, w: &mut crate::checkpoint::Writer) {
-        for v in [self.next_frame, self.next_sample, self.deepest, self.wall_before] {
-            w.f64(v);
-        }
-        for v in [self.n_avg, self.n_acc, self.forces_bytes, self.rake_bytes, self.rake_steps[0], self.rake_steps[1]] {
-            w.u64(v);
-        }
-        for k in 0..2 {
-            w.f64(self.probe_sum[k]);
-            w.u64(self.probe_n[k]);
-        }
-        w.slice(&self.force_sum);
-        w.slice(&self.force_acc);
-        w.slice(&self.stats_sum);
-        w.slice(&self.rake_frame.concat());
-        w.slice(&self.rake_steady.concat());
-    }
     fn restore(r: &mut crate::checkpoint::Reader, bins: usize) -> Result<Self, crate::checkpoint::CheckpointError> {
         let mut d = Self::new(bins);
-        for v in [&mut d.next_frame, &mut d.next_sample, &mut d.deepest, &mut d.wall_before] {
-            *v = r.f64()?;
-        }
-        for v in [&mut d.n_avg, &mut d.n_acc, &mut d.forces_bytes, &mut d.rake_bytes] {
-            *v = r.u64()?;
-        }
-        d.rake_steps = [r.u64()?, r.u64()?];
-        for k in 0..2 {
-            d.probe_sum[k] = r.f64()?;
-            d.probe_n[k] = r.u64()?;
-        }
-        r.slice_into(&mut d.force_sum, "force_sum")?;
-        r.slice_into(&mut d.force_acc, "force_acc")?;
-        r.slice_into(&mut d.stats_sum, "stats_sum")?;
-        let mut flat = vec![0.0; 4 * bins];
-        r.slice_into(&mut flat, "rake_frame")?;
-        d.rake_frame = flat.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
-        r.slice_into(&mut flat, "rake_steady")?;
-        d.rake_steady = flat.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+        d.load_fields(r)?;
         Ok(d)
     }
 
@@ -681,7 +649,7 @@ fn write_checkpoint(
 ) -> Result<(), RunError> {
     let mut w = crate::checkpoint::Writer::new();
     w.u64(crate::checkpoint::fingerprint(text.as_bytes()));
-    driver.save(&mut w);
+    driver.save_fields(&mut w);
     w.u64(series.frames().len() as u64);
     for (t, name) in series.frames() {
         w.f64(*t);

@@ -104,6 +104,7 @@ impl SolidParams {
 /// (`docs/model.md`, "Stabilisation").
 pub const ARTIFICIAL_STRESS: f64 = 0.3;
 
+crate::checkpointed_struct! {
 /// The energy books of the run, per metre of depth [J m⁻¹]: the state energies, and the
 /// integrals over the run of every power the scheme exchanges. Powers are evaluated at the
 /// half step, where the rates are, and integrated with the step (`docs/model.md`,
@@ -149,48 +150,9 @@ pub struct Energies {
     /// Elastic energy at t = 0.
     pub initial_elastic: f64,
 }
+}
 
 impl Energies {
-    /// Every stored value, in checkpoint order.
-    pub fn values(&self) -> [f64; 15] {
-        [
-            self.kinetic,
-            self.elastic,
-            self.plastic_work,
-            self.plastic_dissipation,
-            self.viscous,
-            self.external_work,
-            self.artificial_stress_work,
-            self.body_work,
-            self.load_work,
-            self.friction,
-            self.contact_spring,
-            self.xsph,
-            self.contact_stored,
-            self.initial_kinetic,
-            self.initial_elastic,
-        ]
-    }
-    /// Every value, mutable, in the order of [`values`](Self::values).
-    pub fn values_mut(&mut self) -> [&mut f64; 15] {
-        [
-            &mut self.kinetic,
-            &mut self.elastic,
-            &mut self.plastic_work,
-            &mut self.plastic_dissipation,
-            &mut self.viscous,
-            &mut self.external_work,
-            &mut self.artificial_stress_work,
-            &mut self.body_work,
-            &mut self.load_work,
-            &mut self.friction,
-            &mut self.contact_spring,
-            &mut self.xsph,
-            &mut self.contact_stored,
-            &mut self.initial_kinetic,
-            &mut self.initial_elastic,
-        ]
-    }
     /// kinetic + elastic + plastic dissipation + viscous − external work − load work −
     /// artificial-stress work: constant for an exact integration (clamped particles do no
     /// work, their velocity being held at zero).
@@ -611,9 +573,7 @@ impl Solid {
         w.f64(self.time);
         w.u64(self.step);
         w.f64(self.dt);
-        for v in self.energies().values() {
-            w.f64(v);
-        }
+        self.energies().save_fields(w);
         w.f64(self.thermal_flows.0);
         w.f64(self.thermal_flows.1);
         w.u64(self.conduction_every);
@@ -644,9 +604,7 @@ impl Solid {
         self.dt = r.f64()?;
         // The kinetic and elastic energy are read back for the format's sake; `energies`
         // forms them from the restored state.
-        for v in self.energy.values_mut() {
-            *v = r.f64()?;
-        }
+        self.energy.load_fields(r)?;
         self.thermal_flows = (r.f64()?, r.f64()?);
         self.conduction_every = r.u64()?.max(1);
         let mut drho = vec![0.0; n];
