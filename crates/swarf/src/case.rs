@@ -269,11 +269,17 @@ pub struct Thermal {
     pub model: ModelName,
     /// Ambient and initial temperature T∞ \[K\].
     pub ambient: f64,
-    /// Convection coefficient h_c [W m⁻² K⁻¹].
-    pub convection: f64,
-    /// Emissivity ε [–].
-    pub emissivity: f64,
+    /// Convection coefficient h_c [W m⁻² K⁻¹] of the open surfaces: the enhanced model's,
+    /// required by it; the reference model's surfaces are insulated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub convection: Option<f64>,
+    /// Emissivity ε [–] of the open surfaces: as `convection`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emissivity: Option<f64>,
 }
+
+/// The keys of `[thermal]` that only the enhanced model uses.
+const SURFACE_KEYS: [&str; 2] = ["convection", "emissivity"];
 
 /// Output settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -363,7 +369,12 @@ impl Case {
             },
             cut: Cut { distance: 2e-3, steady_from: 0.1 },
             contact: Contact::coulomb(0.35, 1.0),
-            thermal: Thermal { model: ModelName::Enhanced, ambient: 300.0, convection: 50.0, emissivity: 0.3 },
+            thermal: Thermal {
+                model: ModelName::Enhanced,
+                ambient: 300.0,
+                convection: Some(50.0),
+                emissivity: Some(0.3),
+            },
             output: Output { frames: 40, force_samples: 400 },
         }
     }
@@ -425,6 +436,21 @@ impl Case {
         Ok(case)
     }
 
+    /// Keys given in the case that its models do not use, with why: reported when a run
+    /// starts, neither required nor silently ignored.
+    pub fn unused_keys(&self) -> Vec<String> {
+        let th = &self.thermal;
+        let mut out = Vec::new();
+        if th.model == ModelName::Reference {
+            for (k, v) in SURFACE_KEYS.iter().zip([th.convection, th.emissivity]) {
+                if v.is_some() {
+                    out.push(format!("thermal.{k} (the reference model's surfaces are insulated)"));
+                }
+            }
+        }
+        out
+    }
+
     /// Reads and checks a case file.
     pub fn load(path: &std::path::Path, sets: &[String]) -> Result<Self, CaseError> {
         let file = path.display().to_string();
@@ -468,7 +494,6 @@ impl Case {
             ("workpiece.material.taylor_quinney", m.taylor_quinney, 0.0, 1.0, true),
             ("contact.friction", self.contact.friction, 0.0, 10.0, true),
             ("contact.heat_fraction", self.contact.heat_fraction, 0.0, 1.0, true),
-            ("thermal.emissivity", self.thermal.emissivity, 0.0, 1.0, true),
             ("cut.steady_from", self.cut.steady_from, 0.0, 1.0, false),
             ("tool.rake_angle_deg", self.tool.rake_angle_deg, -45.0, 45.0, true),
             ("tool.clearance_angle_deg", self.tool.clearance_angle_deg, 0.0, 45.0, false),
@@ -487,10 +512,31 @@ impl Case {
             ("workpiece.material.jc_m", m.jc_m),
             ("workpiece.material.jc_n", m.jc_n),
             ("tool.edge_radius", self.tool.edge_radius),
-            ("thermal.convection", self.thermal.convection),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(bad(k, v, "must be a finite number ≥ 0"));
+            }
+        }
+        let th = &self.thermal;
+        if th.model == ModelName::Enhanced {
+            for (k, v) in SURFACE_KEYS.iter().zip([th.convection, th.emissivity]) {
+                if v.is_none() {
+                    let key = format!("thermal.{k}");
+                    return Err(format!(
+                        "missing key '{key}' [{}]: the enhanced model needs it for its open surfaces",
+                        unit(&key).unwrap_or("–")
+                    ));
+                }
+            }
+        }
+        if let Some(h) = th.convection {
+            if !(h.is_finite() && h >= 0.0) {
+                return Err(bad("thermal.convection", h, "must be a finite number ≥ 0"));
+            }
+        }
+        if let Some(e) = th.emissivity {
+            if !(e.is_finite() && (0.0..=1.0).contains(&e)) {
+                return Err(bad("thermal.emissivity", e, "must be in [0, 1]"));
             }
         }
         if m.reference_temperature >= m.melting_temperature {
@@ -687,6 +733,10 @@ fn check_shape(schema: &toml::Table, value: &mut toml::Table, prefix: &str) -> R
     }
     for (k, expected) in schema {
         let key = path(k);
+        if prefix == "thermal" && SURFACE_KEYS.contains(&k.as_str()) && !value.contains_key(k) {
+            // Which model needs them is `Case::check`'s to decide.
+            continue;
+        }
         let Some(v) = value.get_mut(k) else {
             return Err(match expected {
                 toml::Value::Table(_) => format!("missing section [{key}]"),
@@ -757,6 +807,30 @@ mod tests {
         assert_eq!(s.cut.distance, 0.5e-3);
         assert_eq!(s.contact.friction, 0.5);
         assert_eq!(s.thermal.model, ModelName::Reference);
+    }
+
+    /// The open surfaces' constants: required by the enhanced model, optional under the
+    /// reference one and reported there as unused when given.
+    #[test]
+    fn surface_constants_belong_to_the_enhanced_model() {
+        let text = Case::builtin_default().to_toml();
+        let without: String = text
+            .lines()
+            .filter(|l| !l.starts_with("convection") && !l.starts_with("emissivity"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let e = Case::parse("x.toml", &without, &[]).unwrap_err().to_string();
+        assert!(e.contains("missing key 'thermal.convection' [W/(m² K)]") && e.contains("enhanced"), "{e}");
+        let r = Case::parse("x.toml", &without, &["thermal.model=reference".into()]).unwrap();
+        assert_eq!((r.thermal.convection, r.thermal.emissivity), (None, None));
+        assert!(r.unused_keys().is_empty());
+        let given = Case::parse("x.toml", &text, &["thermal.model=reference".into()]).unwrap();
+        let unused = given.unused_keys();
+        assert_eq!(unused.len(), 2, "{unused:?}");
+        assert!(unused[0].starts_with("thermal.convection") && unused[1].starts_with("thermal.emissivity"));
+        assert!(Case::builtin_default().unused_keys().is_empty());
+        let e = Case::parse("x.toml", &text, &["thermal.emissivity=1.5".into()]).unwrap_err().to_string();
+        assert!(e.contains("thermal.emissivity = 1.5 [–]: must be in [0, 1]"), "{e}");
     }
 
     /// Each law from its keys, and the keys a law does not have refused by name.

@@ -201,8 +201,13 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
         ModelName::Enhanced => ThermalModel::Enhanced,
     };
     let mut setup = ThermalSetup::standard(model, ambient);
-    setup.convection = case.thermal.convection;
-    setup.emissivity = case.thermal.emissivity;
+    // Present whenever the model uses them (`Case::check`).
+    if let Some(h) = case.thermal.convection {
+        setup.convection = h;
+    }
+    if let Some(e) = case.thermal.emissivity {
+        setup.emissivity = e;
+    }
     setup.conduction_every = conduction_every;
     let solid = Solid::new(p, mat, params).with_thermal_and_tool(setup, Some(tool));
     (solid, contact)

@@ -100,10 +100,14 @@ fn load(case: Option<&std::path::Path>, sets: &[String]) -> Result<Case, ExitCod
         Some(path) => Case::load(path, sets),
         None => Case::parse("<built-in default>", &Case::builtin_default().to_toml(), sets),
     };
-    loaded.map_err(|e| {
+    let case = loaded.map_err(|e| {
         eprintln!("error: {e}");
         ExitCode::from(2)
-    })
+    })?;
+    for k in case.unused_keys() {
+        eprintln!("note: not used: {k}");
+    }
+    Ok(case)
 }
 
 fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> ExitCode {
