@@ -2,6 +2,7 @@
 //! and unknown keys rejected. `--set KEY=VALUE` edits the parsed tree before it is checked.
 
 use serde::{Deserialize, Serialize};
+use swarf_material::presets;
 
 /// The workpiece material (Johnson–Cook solid).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -35,6 +36,29 @@ pub struct SolidMaterial {
     pub melting_temperature: f64,
     /// Fraction of plastic work turned into heat χ [–].
     pub taylor_quinney: f64,
+}
+
+impl From<&presets::Material> for SolidMaterial {
+    /// The case's form of a material preset.
+    fn from(m: &presets::Material) -> Self {
+        let (e, jc) = (&m.elastic, &m.johnson_cook);
+        SolidMaterial {
+            density: e.density,
+            young: e.young,
+            poisson: e.poisson,
+            conductivity: m.conductivity,
+            specific_heat: m.specific_heat,
+            jc_a: jc.a,
+            jc_b: jc.b,
+            jc_c: jc.c,
+            jc_m: jc.m,
+            jc_n: jc.n,
+            reference_strain_rate: jc.eps_dot_0,
+            reference_temperature: jc.t_ref,
+            melting_temperature: jc.t_melt,
+            taylor_quinney: m.taylor_quinney,
+        }
+    }
 }
 
 /// The workpiece.
@@ -334,28 +358,14 @@ pub enum CaseError {
 impl Case {
     /// The main case `ti6al4v-318` of `cases/` at `n` particles over the height.
     pub fn ti6al4v_318(n: usize) -> Self {
+        let wc = presets::tungsten_carbide();
         Case {
             workpiece: Workpiece {
                 length: 3e-3,
                 height: 0.3e-3,
                 particles_over_height: n,
                 uncut_chip_thickness: 0.1e-3,
-                material: SolidMaterial {
-                    density: 4430.0,
-                    young: 113.8e9,
-                    poisson: 0.35,
-                    conductivity: 7.3,
-                    specific_heat: 580.0,
-                    jc_a: 862e6,
-                    jc_b: 331e6,
-                    jc_c: 0.01,
-                    jc_m: 0.8,
-                    jc_n: 0.35,
-                    reference_strain_rate: 1.0,
-                    reference_temperature: 300.0,
-                    melting_temperature: 1878.0,
-                    taylor_quinney: 0.9,
-                },
+                material: SolidMaterial::from(&presets::ti6al4v()),
             },
             tool: Tool {
                 rake_angle_deg: 0.0,
@@ -363,9 +373,9 @@ impl Case {
                 edge_radius: 2.8e-6,
                 size: 0.4e-3,
                 speed: 318.5 / 60.0,
-                density: 15_250.0,
-                conductivity: 88.0,
-                specific_heat: 292.0,
+                density: wc.density,
+                conductivity: wc.conductivity,
+                specific_heat: wc.specific_heat,
             },
             cut: Cut { distance: 2e-3, steady_from: 0.1 },
             contact: Contact::coulomb(0.35, 1.0),
@@ -789,6 +799,20 @@ fn schema_root() -> &'static toml::Table {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shipped cases carry the material presets' numbers (written once, in
+    /// `swarf_material::presets`, and checked here against the files).
+    #[test]
+    fn shipped_cases_carry_the_presets() {
+        let wc = presets::tungsten_carbide();
+        for name in ["ti6al4v-20", "ti6al4v-241", "ti6al4v-318"] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../cases/{name}.toml"));
+            let c = Case::load(&path, &[]).unwrap();
+            assert_eq!(c.workpiece.material, SolidMaterial::from(&presets::ti6al4v()), "{name}");
+            let t = &c.tool;
+            assert_eq!((t.density, t.conductivity, t.specific_heat), (wc.density, wc.conductivity, wc.specific_heat));
+        }
+    }
 
     #[test]
     fn round_trip_and_sets() {
