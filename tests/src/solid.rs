@@ -237,7 +237,7 @@ fn plate_run(periods: f64, artificial_stress: bool, frames: Option<&std::path::P
         if let Some(s) = series.as_mut()
             && solid.time >= next_frame
         {
-            let _ = solid.write_frame(s);
+            let _ = swarf::vtk::write_solid(s, &solid);
             next_frame += frame_every;
         }
         if let Err(e) = solid.step() {
@@ -383,7 +383,7 @@ pub fn colliding_rings(opts: &Options, r: &mut Report) {
         if let Some(s) = series.as_mut()
             && solid.step.is_multiple_of(200)
         {
-            let _ = solid.write_frame(s);
+            let _ = swarf::vtk::write_solid(s, &solid);
         }
         if let Err(e) = solid.step() {
             failed = Some(e.to_string());

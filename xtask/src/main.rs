@@ -1,4 +1,5 @@
-//! `cargo xtask verify [--quick] [--only NAME]` and `cargo xtask bench [--quick]`.
+//! `cargo xtask verify [--quick] [--only NAME]`, `cargo xtask bench [--quick]` and
+//! `cargo xtask deps` (the workspace's crates depend on each other in one direction).
 //!
 //! Bench throughputs are pair interactions per second for the neighbour search and the
 //! operators, particle-steps per second for the solver step.
@@ -18,9 +19,10 @@ fn main() -> ExitCode {
     match args.first().map(String::as_str) {
         Some("verify") => verify(&root, &args[1..]),
         Some("bench") => bench(&root, &args[1..]),
+        Some("deps") => deps(&root),
         _ => {
             eprintln!(
-                "usage:\n  cargo xtask verify [--quick] [--only NAME]   verification suites → target/verify/\n  cargo xtask bench [--quick]                  criterion benchmarks → target/bench/report.json"
+                "usage:\n  cargo xtask verify [--quick] [--only NAME]   verification suites → target/verify/\n  cargo xtask bench [--quick]                  criterion benchmarks → target/bench/report.json\n  cargo xtask deps                             check that the crates depend on each other one way"
             );
             ExitCode::from(2)
         }
@@ -43,6 +45,59 @@ fn status_code(status: std::io::Result<std::process::ExitStatus>, what: &str) ->
             eprintln!("xtask: could not run {what}: {e}");
             Err(ExitCode::from(2))
         }
+    }
+}
+
+/// The workspace's crates by layer (docs/ARCHITECTURE.md): a crate may depend only on
+/// crates of lower layers.
+const LAYERS: &[(&str, u32)] = &[
+    ("swarf-kernel", 0),
+    ("swarf-material", 0),
+    ("swarf-ops", 1),
+    ("swarf-thermal", 2),
+    ("swarf", 3),
+    ("swarf-tests", 4),
+    ("xtask", 4),
+];
+
+fn deps(root: &Path) -> ExitCode {
+    let out = cargo().current_dir(root).args(["metadata", "--format-version", "1", "--no-deps", "--locked"]).output();
+    let meta: Value = match out {
+        Ok(o) if o.status.success() => match serde_json::from_slice(&o.stdout) {
+            Ok(v) => v,
+            Err(e) => {
+                eprintln!("xtask: cargo metadata gave no JSON: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        _ => {
+            eprintln!("xtask: could not run cargo metadata");
+            return ExitCode::from(2);
+        }
+    };
+    let layer = |name: &str| LAYERS.iter().find(|(n, _)| *n == name).map(|&(_, l)| l);
+    let mut bad = Vec::new();
+    for pkg in meta["packages"].as_array().into_iter().flatten() {
+        let name = pkg["name"].as_str().unwrap_or_default();
+        let Some(own) = layer(name) else {
+            bad.push(format!("{name}: not in xtask's LAYERS; give it a layer"));
+            continue;
+        };
+        for dep in pkg["dependencies"].as_array().into_iter().flatten() {
+            let d = dep["name"].as_str().unwrap_or_default();
+            if let Some(l) = layer(d) {
+                if l >= own {
+                    bad.push(format!("{name} (layer {own}) depends on {d} (layer {l})"));
+                }
+            }
+        }
+    }
+    if bad.is_empty() {
+        println!("deps: every workspace crate depends only on lower layers");
+        ExitCode::SUCCESS
+    } else {
+        bad.iter().for_each(|b| eprintln!("deps: {b}"));
+        ExitCode::FAILURE
     }
 }
 

@@ -1107,34 +1107,6 @@ impl Solid {
         }
     }
 
-    /// Writes the current state as one frame of `series`: velocity, density, pressure,
-    /// von Mises stress, plastic strain, temperature, id and flags.
-    pub fn write_frame(&self, series: &mut crate::vtk::VtuSeries) -> std::io::Result<std::path::PathBuf> {
-        use crate::vtk::Field;
-        let p = &self.p;
-        let el = self.material.elastic;
-        let x: Vec<[f64; 2]> = p.x.iter().map(|v| [v.x, v.y]).collect();
-        let v: Vec<[f64; 2]> = p.v.iter().map(|v| [v.x, v.y]).collect();
-        let pressure: Vec<f64> = p.rho.iter().map(|&r| el.pressure(r)).collect();
-        let vm: Vec<f64> = p.s.iter().map(|s| s.von_mises()).collect();
-        let id: Vec<i32> = p.id.iter().map(|&i| i as i32).collect();
-        let fl: Vec<i32> = p.flags.iter().map(|&f| f as i32).collect();
-        series.write(
-            self.time,
-            &x,
-            &[
-                Field::Vector("velocity", &v),
-                Field::Scalar("density", &p.rho),
-                Field::Scalar("pressure", &pressure),
-                Field::Scalar("von_mises", &vm),
-                Field::Scalar("plastic_strain", &p.eps_p),
-                Field::Scalar("temperature", &p.temp),
-                Field::Int("id", &id),
-                Field::Int("flags", &fl),
-            ],
-        )
-    }
-
     /// The smallest distance between two neighbouring particles of the last step \[m\], if
     /// it stored its [`neighbours`](Self::neighbours).
     pub fn min_pair_distance(&self) -> Option<f64> {

@@ -213,3 +213,30 @@ mod tests {
         assert_eq!(fields, vec![("temperature".to_string(), t.to_vec()), ("body".to_string(), vec![0.0, 0.0, 1.0])]);
     }
 }
+
+/// Writes a solid's current state as one frame of `series`: velocity, density, pressure,
+/// von Mises stress, plastic strain, temperature, id and flags.
+pub fn write_solid(series: &mut VtuSeries, solid: &crate::solid::Solid) -> std::io::Result<PathBuf> {
+    let p = &solid.p;
+    let el = solid.material.elastic;
+    let x: Vec<[f64; 2]> = p.x.iter().map(|v| [v.x, v.y]).collect();
+    let v: Vec<[f64; 2]> = p.v.iter().map(|v| [v.x, v.y]).collect();
+    let pressure: Vec<f64> = p.rho.iter().map(|&r| el.pressure(r)).collect();
+    let vm: Vec<f64> = p.s.iter().map(|s| s.von_mises()).collect();
+    let id: Vec<i32> = p.id.iter().map(|&i| i as i32).collect();
+    let fl: Vec<i32> = p.flags.iter().map(|&f| f as i32).collect();
+    series.write(
+        solid.time,
+        &x,
+        &[
+            Field::Vector("velocity", &v),
+            Field::Scalar("density", &p.rho),
+            Field::Scalar("pressure", &pressure),
+            Field::Scalar("von_mises", &vm),
+            Field::Scalar("plastic_strain", &p.eps_p),
+            Field::Scalar("temperature", &p.temp),
+            Field::Int("id", &id),
+            Field::Int("flags", &fl),
+        ],
+    )
+}
