@@ -138,15 +138,38 @@ fn conduction_between_two_materials_conserves_heat_to_round_off() {
     }
 }
 
+/// The step limit the heat solver and the cut both use is a stability limit: the
+/// explicit conduction step damps the shortest wave (a checkerboard, the fastest mode of
+/// the discrete operator) at the limit and at 1.5 times it, and amplifies it at 2.5 times
+/// the limit (from ±1 K to ±7·10⁶ K in 40 steps): the operator's stability bound lies
+/// between 1.5 and 2 times the limit, and a limit raised past it fails here.
 #[test]
-fn the_thermal_step_limit_is_honoured() {
-    let dx = 1e-5;
-    let h = 1.5 * dx;
+fn the_thermal_step_limit_is_a_stability_limit() {
+    let (dx, n) = (1e-5, 24);
     let (k, rho_cp) = (7.3, 4430.0 * 580.0);
-    assert_eq!(thermal_step_limit(&[rho_cp, 1e9], &[k, 1.0], h), 0.1 * rho_cp * h * h / k);
-    let x = lattice([5, 5], dx, V2::zeros());
-    let s = HeatSolver::new(x, dx, k, rho_cp, vec![300.0; 25], ThermalModel::Reference);
-    assert!(s.dt <= 0.1 * rho_cp * h * h / k);
+    let limit = thermal_step_limit(&[rho_cp, 1e9], &[k, 1.0], 1.5 * dx);
+    assert_eq!(limit, thermal_step_limit(&[rho_cp], &[k], 1.5 * dx), "the smallest over the materials");
+    let x = lattice([n, n], dx, V2::zeros());
+    let t0: Vec<f64> = (0..n * n).map(|i| 300.0 + if (i % n + i / n) % 2 == 0 { 1.0 } else { -1.0 }).collect();
+    // The checkerboard's amplitude in the interior, after `steps` steps of `dt`.
+    let amplitude = |dt: f64, steps: usize| {
+        let mut s = HeatSolver::new(x.clone(), dx, k, rho_cp, t0.clone(), ThermalModel::Reference);
+        assert_eq!(s.dt, limit, "the solver steps at the limit");
+        s.dt = dt;
+        for _ in 0..steps {
+            s.step();
+        }
+        (0..n * n)
+            .filter(|&i| (4..n - 4).contains(&(i % n)) && (4..n - 4).contains(&(i / n)))
+            .map(|i| (s.t[i] - 300.0).abs())
+            .fold(0.0, f64::max)
+    };
+    let at_limit = amplitude(limit, 40);
+    assert!(at_limit < 0.5, "at the limit the checkerboard decays: {at_limit}");
+    let margin = amplitude(1.5 * limit, 40);
+    assert!(margin < 0.5, "at 1.5 times the limit it still decays: {margin}");
+    let above = amplitude(2.5 * limit, 40);
+    assert!(above > 100.0, "at 2.5 times the limit it grows: {above}");
 }
 
 #[test]

@@ -538,7 +538,7 @@ impl Solid {
 
     /// Couples the heat equation with `setup`: conduction, plastic and frictional sources,
     /// the model's boundary conditions; no more adiabatic heating; the time step is also
-    /// limited by Δt_th = 0.2 Δx² / α.
+    /// limited by the conduction step's Δt_th = 0.1 ρ c_p h² / k.
     pub fn with_thermal(self, setup: crate::thermal::ThermalSetup) -> Self {
         self.with_thermal_and_tool(setup, None)
     }

@@ -238,14 +238,15 @@ impl Thermal {
         self
     }
 
-    /// Δt_th = 0.2 Δx² / α_max with α = k / (ρ c_p) over the workpiece (at ρ0) and the
-    /// tool (`docs/model.md`) \[s\].
+    /// The explicit conduction step's limit over the workpiece (at ρ0) and the tool:
+    /// `swarf_thermal::thermal_step_limit`, 0.1 ρ c_p h² / k at the smallest \[s\].
     pub fn step_limit(&self, rho0: f64) -> f64 {
-        let mut alpha = self.conductivity / (rho0 * self.specific_heat);
+        let (mut rho_cp, mut k) = (vec![rho0 * self.specific_heat], vec![self.conductivity]);
         if let Some(t) = &self.tool {
-            alpha = alpha.max(t.conductivity / (t.density * t.specific_heat));
+            rho_cp.push(t.density * t.specific_heat);
+            k.push(t.conductivity);
         }
-        0.2 * self.dx * self.dx / alpha
+        swarf_thermal::thermal_step_limit(&rho_cp, &k, self.kernel.h())
     }
 
     /// Σ m c_p T of workpiece and tool [J m⁻¹].
