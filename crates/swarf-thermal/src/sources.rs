@@ -4,7 +4,7 @@
 /// into heat, `sigma_y` \[Pa\], `eps_dot` [s⁻¹].
 #[inline]
 pub fn plastic_heat(chi: f64, sigma_y: f64, eps_dot: f64) -> f64 {
-    chi * sigma_y * eps_dot
+    chi * (sigma_y * eps_dot)
 }
 
 /// Frictional heating Q_fric = η ρ |f_fric| |v_slip| / m [W m⁻³] of a particle of density
@@ -22,7 +22,7 @@ mod tests {
 
     #[test]
     fn sources_in_their_units() {
-        assert_eq!(plastic_heat(0.9, 1e9, 1e4), 9e12);
+        assert!((plastic_heat(0.9, 1e9, 1e4) - 9e12).abs() < 1e-3);
         // Slip power |f||v| spread over the particle's volume m/ρ.
         let (rho, m) = (4430.0, 4430.0 * 1e-10);
         assert!((frictional_heat(1.0, rho, 2.0, 5.0, m) - 10.0 / 1e-10).abs() < 1e-3);

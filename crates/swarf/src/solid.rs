@@ -982,7 +982,7 @@ impl Solid {
                             *rate = r.eps_dot;
                             // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
                             let w = r.flow_stress * r.eps_dot;
-                            *q = chi * w;
+                            *q = swarf_thermal::plastic_heat(chi, r.flow_stress, r.eps_dot);
                             // The energy the return took from the trial deviator S*:
                             // (S*:S* − S:S) / 4G, per unit volume.
                             let removed = trial.energy_density(g) * (1.0 - r.scale * r.scale);

@@ -10,6 +10,7 @@
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use swarf_material::{ContactState, Friction, FrictionLaw, JohnsonCook, stick_slip};
+use swarf_thermal::frictional_heat;
 
 use crate::particles::Particles;
 use crate::solid::ExternalForces;
@@ -378,7 +379,7 @@ impl ExternalForces for ToolContact {
                     let f_t = Vector2::new(s.force[0], s.force[1]);
                     *f_ext = f_n + f_t;
                     *f_fric = f_t;
-                    *q_fric = if s.slipping { eta * rho[i] * f_t.norm() * v_slip.norm() / m } else { 0.0 };
+                    *q_fric = if s.slipping { frictional_heat(eta, rho[i], f_t.norm(), v_slip.norm(), m) } else { 0.0 };
                     *code = pen.feature as u8 | if s.slipping { CONTACT_SLIPPING } else { 0 };
                     *steps = if *steps > 0 { *steps + 1 } else { 1 };
                     -pen.gap
