@@ -189,31 +189,6 @@ impl VtuSeries {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn vtu_has_the_declared_sizes_and_decodes() {
-        let x = [[0.0, 0.0], [1.0, 2.0], [3.0, -1.0]];
-        let t = [300.0, 310.0, 320.0];
-        let s = vtu_string(&x, &[Field::Scalar("temperature", &t), Field::Int("body", &[0, 0, 1])]);
-        assert!(s.contains(r#"NumberOfPoints="3""#));
-        // Decode the temperature array back.
-        let start = s.find(r#"Name="temperature" format="binary">"#).unwrap();
-        let rest = &s[start..];
-        let b = rest.find('>').unwrap() + 1;
-        let e = rest.find("</DataArray>").unwrap();
-        let bytes = STANDARD.decode(&rest[b..e]).unwrap();
-        assert_eq!(u32::from_le_bytes(bytes[..4].try_into().unwrap()), 24);
-        let v: Vec<f64> = bytes[4..].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
-        assert_eq!(v, t);
-        let (pts, fields) = read_vtu(&s).unwrap();
-        assert_eq!(pts, x);
-        assert_eq!(fields, vec![("temperature".to_string(), t.to_vec()), ("body".to_string(), vec![0.0, 0.0, 1.0])]);
-    }
-}
-
 /// Writes a solid's current state as one frame of `series`: velocity, density, pressure,
 /// von Mises stress, plastic strain, temperature, id and flags.
 pub fn write_solid(series: &mut VtuSeries, solid: &crate::solid::Solid) -> std::io::Result<PathBuf> {
@@ -239,4 +214,29 @@ pub fn write_solid(series: &mut VtuSeries, solid: &crate::solid::Solid) -> std::
             Field::Int("flags", &fl),
         ],
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vtu_has_the_declared_sizes_and_decodes() {
+        let x = [[0.0, 0.0], [1.0, 2.0], [3.0, -1.0]];
+        let t = [300.0, 310.0, 320.0];
+        let s = vtu_string(&x, &[Field::Scalar("temperature", &t), Field::Int("body", &[0, 0, 1])]);
+        assert!(s.contains(r#"NumberOfPoints="3""#));
+        // Decode the temperature array back.
+        let start = s.find(r#"Name="temperature" format="binary">"#).unwrap();
+        let rest = &s[start..];
+        let b = rest.find('>').unwrap() + 1;
+        let e = rest.find("</DataArray>").unwrap();
+        let bytes = STANDARD.decode(&rest[b..e]).unwrap();
+        assert_eq!(u32::from_le_bytes(bytes[..4].try_into().unwrap()), 24);
+        let v: Vec<f64> = bytes[4..].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        assert_eq!(v, t);
+        let (pts, fields) = read_vtu(&s).unwrap();
+        assert_eq!(pts, x);
+        assert_eq!(fields, vec![("temperature".to_string(), t.to_vec()), ("body".to_string(), vec![0.0, 0.0, 1.0])]);
+    }
 }
