@@ -54,6 +54,37 @@ impl<A: SurfaceFlux, B: SurfaceFlux> SurfaceFlux for SurfaceSum<A, B> {
     }
 }
 
+/// One law of heat loss at an open surface, as a value: a body's boundary conditions are
+/// a list of these, and the list's flux is the sum of its laws' in list order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SurfaceLaw {
+    /// Newton cooling.
+    Convection(Convection),
+    /// Grey-body radiation.
+    Radiation(Radiation),
+}
+
+impl SurfaceFlux for SurfaceLaw {
+    #[inline]
+    fn flux(&self, t: f64) -> f64 {
+        match self {
+            SurfaceLaw::Convection(c) => c.flux(t),
+            SurfaceLaw::Radiation(r) => r.flux(t),
+        }
+    }
+}
+
+impl SurfaceFlux for [SurfaceLaw] {
+    /// q_1(T) + q_2(T) + …, summed in list order; an empty list loses nothing.
+    #[inline]
+    fn flux(&self, t: f64) -> f64 {
+        match self.split_first() {
+            None => 0.0,
+            Some((first, rest)) => rest.iter().fold(first.flux(t), |q, law| q + law.flux(t)),
+        }
+    }
+}
+
 /// The surface area a particle of a 2D body represents, per metre of depth \[m\]: its
 /// spacing Δx (the rule of `docs/model.md`, Δx^(d−1)).
 #[inline]
@@ -118,6 +149,22 @@ impl Dirichlet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A list of laws gives the sum of its laws, in the bits of [`SurfaceSum`].
+    #[test]
+    fn a_list_of_laws_sums_them() {
+        let c = Convection { h: 50.0, ambient: 300.0 };
+        let r = Radiation { emissivity: 0.3, sigma: STEFAN_BOLTZMANN, ambient: 300.0 };
+        let list = [SurfaceLaw::Convection(c), SurfaceLaw::Radiation(r)];
+        for t in [250.0, 300.0, 812.5, 1600.0] {
+            assert_eq!(list[..].flux(t).to_bits(), SurfaceSum(c, r).flux(t).to_bits());
+            assert_eq!(list[..1].flux(t), c.flux(t));
+        }
+        assert_eq!(list[..0].flux(900.0), 0.0);
+        // 50 (900 − 300) + 0.3 σ (900⁴ − 300⁴).
+        let expected = 50.0 * 600.0 + 0.3 * 5.67e-8 * (900f64.powi(4) - 300f64.powi(4));
+        assert!((list[..].flux(900.0) - expected).abs() < 1e-9 * expected);
+    }
 
     #[test]
     fn fluxes_and_their_sum() {

@@ -18,7 +18,8 @@ mod solver;
 mod sources;
 
 pub use boundary::{
-    Convection, Dirichlet, Radiation, STEFAN_BOLTZMANN, SurfaceFlux, SurfaceSum, add_surface_loss, surface_area_2d,
+    Convection, Dirichlet, Radiation, STEFAN_BOLTZMANN, SurfaceFlux, SurfaceLaw, SurfaceSum, add_surface_loss,
+    surface_area_2d,
 };
 pub use conduction::{Conduction, ThermalModel, thermal_step_limit};
 pub use solver::{HeatAudit, HeatSolver};

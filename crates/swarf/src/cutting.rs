@@ -201,13 +201,12 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
         ModelName::Enhanced => ThermalModel::Enhanced,
     };
     let mut setup = ThermalSetup::standard(model, ambient);
-    // Present whenever the model uses them (`Case::check`).
-    if let Some(h) = case.thermal.convection {
-        setup.convection = h;
-    }
-    if let Some(e) = case.thermal.emissivity {
-        setup.emissivity = e;
-    }
+    // The case's own constants for the open surfaces (present whenever the model uses
+    // them, `Case::check`).
+    setup.surfaces = match (case.thermal.model, case.thermal.convection, case.thermal.emissivity) {
+        (ModelName::Enhanced, Some(h), Some(e)) => ThermalSetup::open_surfaces(h, e, ambient),
+        _ => Vec::new(),
+    };
     setup.conduction_every = conduction_every;
     let solid = Solid::new(p, mat, params).with_thermal_and_tool(setup, Some(tool));
     (solid, contact)

@@ -6,25 +6,21 @@
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, fixed_sum, fixed_sum_mut};
-use swarf_thermal::{Conduction, Convection, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel, add_surface_loss};
+use swarf_thermal::{Conduction, Convection, Radiation, STEFAN_BOLTZMANN, SurfaceLaw, ThermalModel, add_surface_loss};
 
 use crate::particles::{Particles, flags};
 
 /// What a thermal run does at its boundaries; physical values from the case.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ThermalSetup {
     /// The Laplacian and boundary treatment.
     pub model: ThermalModel,
     /// Clamped particles held at the ambient temperature (Dirichlet).
     pub dirichlet_clamped: bool,
-    /// Open surfaces lose heat by convection and radiation.
-    pub surface_losses: bool,
-    /// Ambient temperature T∞ \[K\].
+    /// The laws by which open surfaces lose heat, summed in list order (none: insulated).
+    pub surfaces: Vec<SurfaceLaw>,
+    /// Ambient and initial temperature T∞ \[K\].
     pub ambient: f64,
-    /// Convection coefficient h_c [W m⁻² K⁻¹].
-    pub convection: f64,
-    /// Emissivity ε [–].
-    pub emissivity: f64,
     /// Surface threshold λ_s [–].
     pub lambda_s: f64,
     /// Conduction, surface detection and boundary fluxes are evaluated every this many
@@ -42,13 +38,22 @@ impl ThermalSetup {
         Self {
             model,
             dirichlet_clamped: enhanced,
-            surface_losses: enhanced,
+            surfaces: if enhanced { Self::open_surfaces(50.0, 0.3, ambient) } else { Vec::new() },
             ambient,
-            convection: 50.0,
-            emissivity: 0.3,
             lambda_s: 0.75,
             conduction_every: CONDUCTION_EVERY,
         }
+    }
+}
+
+impl ThermalSetup {
+    /// Convection at h_c [W m⁻² K⁻¹] and radiation at emissivity ε [–] to `ambient` \[K\]:
+    /// the enhanced model's open surfaces.
+    pub fn open_surfaces(convection: f64, emissivity: f64, ambient: f64) -> Vec<SurfaceLaw> {
+        vec![
+            SurfaceLaw::Convection(Convection { h: convection, ambient }),
+            SurfaceLaw::Radiation(Radiation { emissivity, sigma: STEFAN_BOLTZMANN, ambient }),
+        ]
     }
 }
 
@@ -375,13 +380,9 @@ impl Thermal {
         }
         self.loss_rate.iter_mut().for_each(|r| *r = 0.0);
         self.loss_power = 0.0;
-        if self.setup.surface_losses {
-            let flux = SurfaceSum(
-                Convection { h: self.setup.convection, ambient: self.setup.ambient },
-                Radiation { emissivity: self.setup.emissivity, sigma: STEFAN_BOLTZMANN, ambient: self.setup.ambient },
-            );
+        if !self.setup.surfaces.is_empty() {
             self.loss_power = add_surface_loss(
-                &flux,
+                &self.setup.surfaces[..],
                 &self.open,
                 &self.area,
                 &self.vol,
