@@ -1,9 +1,12 @@
-//! A single homogeneous material point driven by a prescribed velocity gradient: the
-//! constitutive update of the solver (Jaumann rate, midpoint rule, radial return,
-//! adiabatic heating) without any neighbours, for verification.
+//! A single homogeneous material point driven by a prescribed velocity gradient, for
+//! verification: the rates a uniform gradient gives (the Jaumann rate of the predicted
+//! deviator, the continuity equation), then the very constitutive step the solid applies
+//! to each of its particles (`solid::PointStep`: corrector, radial return, heating).
 
 use swarf_material::presets::Material;
-use swarf_material::{Deviator, ReturnError, radial_return};
+use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return_from};
+
+use crate::solid::PointStep;
 
 /// The state of one material point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,13 +21,16 @@ pub struct MaterialPoint {
     pub temp: f64,
     /// Density [kg m⁻³].
     pub rho: f64,
-    /// Flow stress of the last step \[Pa\].
+    /// Flow stress of the last plastic step \[Pa\].
     pub flow_stress: f64,
+    /// The rates of the last step, which the predictor of the next one uses.
     ds_prev: Deviator,
+    drho_prev: f64,
+    cache: HardeningCache,
 }
 
 impl MaterialPoint {
-    /// A stress-free point at temperature `temp` and the material's reference density.
+    /// An unstressed point at the material's reference density and temperature `temp`.
     pub fn new(material: &Material, temp: f64) -> Self {
         Self {
             s: Deviator::default(),
@@ -34,30 +40,35 @@ impl MaterialPoint {
             rho: material.elastic.density,
             flow_stress: 0.0,
             ds_prev: Deviator::default(),
+            drho_prev: 0.0,
+            cache: HardeningCache::default(),
         }
     }
 
-    /// One step of length `dt` \[s\] under the constant velocity gradient `l` [s⁻¹]
-    /// (`l[a][b]` = ∂v_a/∂x_b): predictor with the last rate, rate at the half step,
-    /// corrector, then (if `plastic`) the radial return and adiabatic heating
-    /// ρ c_p ΔT = χ σ_y Δε_p.
+    /// One step of `dt` under the velocity gradient `l` (L_ab = ∂v_a/∂x_b) [s⁻¹]: the rates
+    /// at the half step as the solid's pair pass forms them (Ṡ = the Jaumann rate of the
+    /// predicted deviator, ρ̇ = −ρ_½ tr L), then the solid's own constitutive step
+    /// (`PointStep`: corrector, return, adiabatic heating), without a return if not
+    /// `plastic`.
     pub fn step(&mut self, material: &Material, l: [[f64; 2]; 2], dt: f64, plastic: bool) -> Result<(), ReturnError> {
         let g = material.elastic.shear_modulus();
-        let half = self.s.add_scaled(&self.ds_prev, 0.5 * dt);
-        let ds = half.jaumann_rate(l, g);
-        let tr = l[0][0] + l[1][1];
-        let rho_half = self.rho * (1.0 - 0.5 * dt * tr);
-        self.rho -= dt * rho_half * tr;
-        self.s = self.s.add_scaled(&ds, dt);
-        self.ds_prev = ds;
-        if plastic {
-            let r = radial_return(self.s, self.eps_p, self.temp, dt, g, &material.johnson_cook)?;
-            self.s = self.s.scaled(r.scale);
-            self.eps_p += r.d_eps_p;
-            self.eps_dot = r.eps_dot;
-            self.flow_stress = r.flow_stress;
-            self.temp += material.taylor_quinney * r.flow_stress * r.d_eps_p / (self.rho * material.specific_heat);
+        let ds = self.s.add_scaled(&self.ds_prev, 0.5 * dt).jaumann_rate(l, g);
+        let rho_half = self.rho + self.drho_prev * (0.5 * dt);
+        let drho = -rho_half * (l[0][0] + l[1][1]);
+        let jc = &material.johnson_cook;
+        let chi = material.taylor_quinney;
+        let update = PointStep { dt, plastic, g, jc, chi, heat_scale: chi / material.specific_heat };
+        let (mut q, mut power) = (0.0, [0.0; 2]);
+        let (s, eps, rate, temp) = (&mut self.s, &mut self.eps_p, &mut self.eps_dot, &mut self.temp);
+        match update.apply(drho, &ds, None, &mut self.rho, s, eps, rate, temp, &mut q, &mut power, &mut self.cache) {
+            Ok(Some(flow_stress)) => self.flow_stress = flow_stress,
+            Ok(None) => {}
+            Err(()) => {
+                return Err(radial_return_from(self.s, self.eps_p, self.temp, dt, g, jc, self.eps_dot)
+                    .expect_err("the radial return is deterministic: it failed here a moment ago"));
+            }
         }
+        (self.ds_prev, self.drho_prev) = (ds, drho);
         Ok(())
     }
 }

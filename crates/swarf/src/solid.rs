@@ -436,6 +436,75 @@ impl StressTerms {
     }
 }
 
+/// The constitutive step of one particle, after its rates: the corrector of density and
+/// deviator, the temperature with the heat rate of the step, and the return to the yield
+/// surface with the plastic heat and work it releases. The solid's integration applies it
+/// to every particle; [`MaterialPoint`](crate::material_point::MaterialPoint) to its one.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PointStep<'a> {
+    /// Δt \[s\].
+    pub dt: f64,
+    /// Return to the yield surface (false: elastic).
+    pub plastic: bool,
+    /// Shear modulus G \[Pa\].
+    pub g: f64,
+    /// The flow stress.
+    pub jc: &'a swarf_material::JohnsonCook,
+    /// Taylor–Quinney χ [–].
+    pub chi: f64,
+    /// χ / c_p where the plastic work heats the particle in place (adiabatic), else 0
+    /// \[K kg J⁻¹\].
+    pub heat_scale: f64,
+}
+
+impl PointStep<'_> {
+    /// ρ += ρ̇ Δt, S += Ṡ Δt, T += Ṫ Δt (with `heat_rate`), then the return: S scaled to
+    /// the yield surface, ε_p and ε̇_p updated, `q` the plastic heat χ σ_y ε̇_p [W m⁻³],
+    /// `power` the plastic work and the return's dissipation per unit mass [W kg⁻¹].
+    /// Returns the flow stress of a plastic return; `Err` if the return failed (the trial
+    /// state is then kept).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn apply(
+        &self,
+        d_rho: f64,
+        d_s: &Deviator,
+        heat_rate: Option<f64>,
+        rho: &mut f64,
+        s: &mut Deviator,
+        eps: &mut f64,
+        rate: &mut f64,
+        temp: &mut f64,
+        q: &mut f64,
+        power: &mut [f64; 2],
+        cache: &mut HardeningCache,
+    ) -> Result<Option<f64>, ()> {
+        let dt = self.dt;
+        *rho += d_rho * dt;
+        *s = s.add_scaled(d_s, dt);
+        if let Some(r) = heat_rate {
+            *temp += dt * r;
+        }
+        if !self.plastic {
+            return Ok(None);
+        }
+        let trial = *s;
+        let r = radial_return_cached(*s, *eps, *temp, dt, self.g, self.jc, *rate, cache).map_err(|_| ())?;
+        *s = s.scaled(r.scale);
+        *eps += r.d_eps_p;
+        *rate = r.eps_dot;
+        // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
+        let w = r.flow_stress * r.eps_dot;
+        *q = swarf_thermal::plastic_heat(self.chi, r.flow_stress, r.eps_dot);
+        // The energy the return took from the trial deviator S*: (S*:S* − S:S) / 4G, per
+        // unit volume.
+        let removed = trial.energy_density(self.g) * (1.0 - r.scale * r.scale);
+        *power = [w / *rho, removed / (dt * *rho)];
+        *temp += self.heat_scale * r.flow_stress * r.d_eps_p / *rho;
+        Ok(Some(r.flow_stress))
+    }
+}
+
 /// The solid solver: particles, parameters, material, and the work arrays of a step.
 pub struct Solid {
     /// The particle state at the current time.
@@ -944,6 +1013,7 @@ impl Solid {
         let chi = mat.taylor_quinney;
         let rates = self.thermal.as_ref().map(|th| th.work_rates());
         let bounds = Bounds::of(&self.params, mat.elastic.density);
+        let update = PointStep { dt, plastic, g, jc: &jc, chi, heat_scale };
         let p = &mut self.p;
         let (x0, fl) = (&p.x0, &p.flags);
         (
@@ -967,32 +1037,12 @@ impl Solid {
                 let d = &rates_of[i];
                 *x += d.dx * dt;
                 *v += d.dv * dt;
-                *rho += d.drho * dt;
-                *s = s.add_scaled(&d.ds, dt);
-                if let Some(r) = rates {
-                    *temp += dt * r[i];
-                }
-                *failed = 0;
-                if plastic {
-                    let trial = *s;
-                    match radial_return_cached(*s, *eps, *temp, dt, g, &jc, *rate, cache) {
-                        Ok(r) => {
-                            *s = s.scaled(r.scale);
-                            *eps += r.d_eps_p;
-                            *rate = r.eps_dot;
-                            // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
-                            let w = r.flow_stress * r.eps_dot;
-                            *q = swarf_thermal::plastic_heat(chi, r.flow_stress, r.eps_dot);
-                            // The energy the return took from the trial deviator S*:
-                            // (S*:S* − S:S) / 4G, per unit volume.
-                            let removed = trial.energy_density(g) * (1.0 - r.scale * r.scale);
-                            *power = [w / *rho, removed / (dt * *rho)];
-                            *temp += heat_scale * r.flow_stress * r.d_eps_p / *rho;
-                        }
-                        // The trial state is kept, so the error can be reproduced below.
-                        Err(_) => *failed = RETURN_FAILED,
-                    }
-                }
+                let heat_rate = rates.map(|r| r[i]);
+                *failed = match update.apply(d.drho, &d.ds, heat_rate, rho, s, eps, rate, temp, q, power, cache) {
+                    Ok(_) => 0,
+                    // The trial state is kept, so the error can be reproduced below.
+                    Err(()) => RETURN_FAILED,
+                };
                 if fl[i] & flags::CLAMPED != 0 {
                     *x = x0[i];
                     *v = Vector2::zeros();
