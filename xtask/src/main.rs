@@ -55,9 +55,10 @@ const LAYERS: &[(&str, u32)] = &[
     ("swarf-material", 0),
     ("swarf-ops", 1),
     ("swarf-thermal", 2),
-    ("swarf", 3),
-    ("swarf-tests", 4),
-    ("xtask", 4),
+    ("swarf-solid", 3),
+    ("swarf", 4),
+    ("swarf-tests", 5),
+    ("xtask", 5),
 ];
 
 fn deps(root: &Path) -> ExitCode {
@@ -85,10 +86,10 @@ fn deps(root: &Path) -> ExitCode {
         };
         for dep in pkg["dependencies"].as_array().into_iter().flatten() {
             let d = dep["name"].as_str().unwrap_or_default();
-            if let Some(l) = layer(d) {
-                if l >= own {
-                    bad.push(format!("{name} (layer {own}) depends on {d} (layer {l})"));
-                }
+            if let Some(l) = layer(d)
+                && l >= own
+            {
+                bad.push(format!("{name} (layer {own}) depends on {d} (layer {l})"));
             }
         }
     }

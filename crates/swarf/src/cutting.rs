@@ -409,7 +409,7 @@ fn contact_stats(c: &ContactStep) -> [f64; 8] {
 /// slipping contacts, summed over steps.
 type RakeBin = [f64; 4];
 
-crate::checkpointed_struct! {
+swarf_solid::checkpointed_struct! {
 /// The driver's own state between steps: sampling clocks and running sums (each field in
 /// the checkpoint, in this order).
 #[derive(Clone, Debug, Default, PartialEq)]

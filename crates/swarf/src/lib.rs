@@ -1,23 +1,19 @@
 //! swarf: orthogonal metal cutting with smoothed particle hydrodynamics.
 //!
-//! This crate holds the solver and, later, the `swarf` program: the particle state
-//! ([`particles`]), the elasto-plastic solid ([`solid`]), a homogeneous material point for
-//! verification ([`material_point`]), and ParaView output ([`vtk`]).
+//! This crate is the cutting program on top of the solid of `swarf-solid`: case files
+//! ([`case`]), the tool and its contact ([`tool`]), the driver with its outputs and
+//! checkpoints ([`cutting`]), ParaView output ([`vtk`]), plots ([`plot`], [`run_plots`]),
+//! and the `swarf` command. The solid's modules are re-exported under their own names.
 
 pub mod case;
-pub mod checkpoint;
 pub mod cutting;
-pub mod material_point;
-pub mod particles;
 pub mod plot;
 pub mod run_plots;
-pub mod solid;
-pub mod thermal;
 pub mod tool;
 pub mod vtk;
 
-pub use particles::Particles;
-pub use solid::{
-    Energies, ExternalForces, MechanicalAudit, NoForces, PhaseTimes, Solid, SolidParams, StepError, StepInfo,
+pub use swarf_solid::{
+    Energies, ExternalForces, MechanicalAudit, NoForces, Particles, PhaseTimes, RigidBody, Solid, SolidParams,
+    StepError, StepInfo, Thermal, ThermalAudit, ThermalSetup,
 };
-pub use thermal::{RigidBody, Thermal, ThermalAudit, ThermalSetup};
+pub use swarf_solid::{checkpoint, material_point, particles, solid, thermal};
