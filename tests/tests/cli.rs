@@ -133,6 +133,13 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         let t = summary[key].as_f64().unwrap_or_else(|| panic!("{key} is {}", summary[key]));
         assert!((300.0..=t_max).contains(&t), "{key} = {t} K, maximum {t_max} K");
     }
+    // Their spread: the standard error is the deviation over the square root of the frame
+    // intervals in the steady window (at least one), so never above the deviation.
+    for side in ["chip", "tool"] {
+        let sd = summary[format!("rake_face_temperature_{side}_sd_k")].as_f64().unwrap();
+        let se = summary[format!("rake_face_temperature_{side}_se_k")].as_f64().unwrap();
+        assert!(sd.is_finite() && sd > 0.0 && se > 0.0 && se <= sd, "{side}: sd {sd} K, se {se} K");
+    }
     let csv = std::fs::read_to_string(out.join("forces.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(

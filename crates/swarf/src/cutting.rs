@@ -53,6 +53,16 @@ pub struct Summary {
     pub rake_face_temperature_chip_mean_k: f64,
     /// The tool side of the probe averaged the same way \[K\].
     pub rake_face_temperature_tool_mean_k: f64,
+    /// The standard deviation of the chip side's samples about that mean \[K\].
+    pub rake_face_temperature_chip_sd_k: f64,
+    /// The same for the tool side \[K\].
+    pub rake_face_temperature_tool_sd_k: f64,
+    /// The standard error of the chip side's mean, sd / sqrt(n), with n the number of
+    /// frame intervals in the steady window (samples a frame apart taken as independent;
+    /// the force samples between them are not) \[K\].
+    pub rake_face_temperature_chip_se_k: f64,
+    /// The same for the tool side \[K\].
+    pub rake_face_temperature_tool_se_k: f64,
     /// Chip thickness at the end: the largest distance from the rake face of a chip particle
     /// between t_u and 3 t_u up the face, plus Δx/2 \[mm\].
     pub chip_thickness_mm: f64,
@@ -428,6 +438,8 @@ struct Driver {
     rake_bytes: u64,
     /// Sums of the rake-face probe (chip side, tool side) over the steady samples.
     probe_sum: [f64; 2],
+    /// Their squares.
+    probe_sq: [f64; 2],
     probe_n: [u64; 2],
     /// Steady-window sums of [`contact_stats`].
     stats_sum: [f64; 8],
@@ -751,6 +763,7 @@ fn drive_in_pool(
                 for (k, t) in [probe.chip_temperature, probe.tool_temperature].into_iter().enumerate() {
                     if t.is_finite() {
                         d.probe_sum[k] += t;
+                        d.probe_sq[k] += t * t;
                         d.probe_n[k] += 1;
                     }
                 }
@@ -777,6 +790,15 @@ fn drive_in_pool(
     let books = solid.energies().audit();
     let mean = d.force_sum.map(|v| v / d.n_avg.max(1) as f64);
     let st = &d.stats_sum;
+    // The probe's spread over the steady samples, and the number of frame intervals they
+    // span (force samples per frame: force_samples / frames).
+    let probe_sd = |k: usize| {
+        let n = d.probe_n[k] as f64;
+        let m = d.probe_sum[k] / n;
+        (d.probe_sq[k] / n - m * m).max(0.0).sqrt()
+    };
+    let per_frame = case.output.force_samples as f64 / case.output.frames.max(1) as f64;
+    let independent = |k: usize| (d.probe_n[k] as f64 / per_frame).max(1.0);
     let summary = Summary {
         fc_mean_n_per_mm: mean[0],
         ft_mean_n_per_mm: mean[1],
@@ -796,6 +818,10 @@ fn drive_in_pool(
         rake_face_temperature_tool_k: probe.tool_temperature,
         rake_face_temperature_chip_mean_k: d.probe_sum[0] / d.probe_n[0] as f64,
         rake_face_temperature_tool_mean_k: d.probe_sum[1] / d.probe_n[1] as f64,
+        rake_face_temperature_chip_sd_k: probe_sd(0),
+        rake_face_temperature_tool_sd_k: probe_sd(1),
+        rake_face_temperature_chip_se_k: probe_sd(0) / independent(0).sqrt(),
+        rake_face_temperature_tool_se_k: probe_sd(1) / independent(1).sqrt(),
         chip_thickness_mm: probe.chip_thickness * 1e3,
         contact_length_mm: probe.contact_length * 1e3,
         chip_height_mm: probe.chip_height * 1e3,
