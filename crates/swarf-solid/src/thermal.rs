@@ -30,23 +30,28 @@ pub struct ThermalSetup {
 }
 
 impl ThermalSetup {
-    /// The model of `docs/model.md` with the constants of `cases/`: the reference model
-    /// is insulated (no Dirichlet, no losses), the enhanced one holds clamped layers at T∞
-    /// and loses heat by convection (h_c = 50 W m⁻² K⁻¹) and radiation (ε = 0.3).
-    pub fn standard(model: ThermalModel, ambient: f64) -> Self {
-        let enhanced = model == ThermalModel::Enhanced;
+    /// `model` with open surfaces losing heat by `surfaces` (none: insulated), around
+    /// `ambient` \[K\]: the enhanced model holds clamped layers at T∞, the reference model
+    /// none; λ_s = 0.75 and conduction every [`CONDUCTION_EVERY`] steps.
+    pub fn new(model: ThermalModel, ambient: f64, surfaces: Vec<SurfaceLaw>) -> Self {
         Self {
             model,
-            dirichlet_clamped: enhanced,
-            surfaces: if enhanced { Self::open_surfaces(50.0, 0.3, ambient) } else { Vec::new() },
+            dirichlet_clamped: model == ThermalModel::Enhanced,
+            surfaces,
             ambient,
             lambda_s: 0.75,
             conduction_every: CONDUCTION_EVERY,
         }
     }
-}
 
-impl ThermalSetup {
+    /// The model of `docs/model.md` with the constants of `cases/`: the reference model
+    /// is insulated (no Dirichlet, no losses), the enhanced one holds clamped layers at T∞
+    /// and loses heat by convection (h_c = 50 W m⁻² K⁻¹) and radiation (ε = 0.3).
+    pub fn standard(model: ThermalModel, ambient: f64) -> Self {
+        let enhanced = model == ThermalModel::Enhanced;
+        Self::new(model, ambient, if enhanced { Self::open_surfaces(50.0, 0.3, ambient) } else { Vec::new() })
+    }
+
     /// Convection at h_c [W m⁻² K⁻¹] and radiation at emissivity ε [–] to `ambient` \[K\]:
     /// the enhanced model's open surfaces.
     pub fn open_surfaces(convection: f64, emissivity: f64, ambient: f64) -> Vec<SurfaceLaw> {

@@ -305,6 +305,13 @@ pub struct Thermal {
 /// The keys of `[thermal]` that only the enhanced model uses.
 const SURFACE_KEYS: [&str; 2] = ["convection", "emissivity"];
 
+impl Thermal {
+    /// The open surfaces' constants with their keys, in the order of [`SURFACE_KEYS`].
+    fn surface_constants(&self) -> [(&'static str, Option<f64>); 2] {
+        [(SURFACE_KEYS[0], self.convection), (SURFACE_KEYS[1], self.emissivity)]
+    }
+}
+
 /// Output settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -452,7 +459,7 @@ impl Case {
         let th = &self.thermal;
         let mut out = Vec::new();
         if th.model == ModelName::Reference {
-            for (k, v) in SURFACE_KEYS.iter().zip([th.convection, th.emissivity]) {
+            for (k, v) in th.surface_constants() {
                 if v.is_some() {
                     out.push(format!("thermal.{k} (the reference model's surfaces are insulated)"));
                 }
@@ -529,7 +536,7 @@ impl Case {
         }
         let th = &self.thermal;
         if th.model == ModelName::Enhanced {
-            for (k, v) in SURFACE_KEYS.iter().zip([th.convection, th.emissivity]) {
+            for (k, v) in th.surface_constants() {
                 if v.is_none() {
                     let key = format!("thermal.{k}");
                     return Err(format!(

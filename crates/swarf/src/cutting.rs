@@ -210,14 +210,13 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
         ModelName::Reference => ThermalModel::Reference,
         ModelName::Enhanced => ThermalModel::Enhanced,
     };
-    let mut setup = ThermalSetup::standard(model, ambient);
     // The case's own constants for the open surfaces (present whenever the model uses
     // them, `Case::check`).
-    setup.surfaces = match (case.thermal.model, case.thermal.convection, case.thermal.emissivity) {
+    let surfaces = match (case.thermal.model, case.thermal.convection, case.thermal.emissivity) {
         (ModelName::Enhanced, Some(h), Some(e)) => ThermalSetup::open_surfaces(h, e, ambient),
         _ => Vec::new(),
     };
-    setup.conduction_every = conduction_every;
+    let setup = ThermalSetup { conduction_every, ..ThermalSetup::new(model, ambient, surfaces) };
     let solid = Solid::new(p, mat, params).with_thermal_and_tool(setup, Some(tool));
     (solid, contact)
 }
