@@ -3,6 +3,7 @@
 
 use nalgebra::Vector2;
 use swarf::{Particles, Solid, SolidParams, StepError};
+use swarf_kernel::Par;
 use swarf_kernel::lattice::SplitMix64;
 use swarf_material::Deviator;
 use swarf_material::presets;
@@ -42,20 +43,50 @@ fn pair_forces_conserve_momentum_to_round_off() {
 
 #[test]
 fn results_identical_on_one_and_two_threads() {
-    let run = |threads| {
+    let run = |threads, par| {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
             let (p, dx) = block(2);
-            let mut solid = Solid::new(p, presets::ti6al4v(), SolidParams::standard(dx));
+            let params = SolidParams { par, ..SolidParams::standard(dx) };
+            let mut solid = Solid::new(p, presets::ti6al4v(), params);
             for _ in 0..40 {
                 solid.step().unwrap();
             }
             (solid.p.clone(), solid.energies())
         })
     };
-    let (a, ea) = run(1);
-    let (b, eb) = run(2);
+    let (a, ea) = run(1, Par::Rayon);
+    let (b, eb) = run(2, Par::Rayon);
+    let (c, ec) = run(2, Par::Seq);
     assert!(a == b, "particle state differs between 1 and 2 threads");
+    assert!(a == c, "particle state differs between Par::Seq and Par::Rayon");
     assert_eq!(ea, eb);
+    assert_eq!(ea, ec);
+}
+
+/// The cut (solid, tool contact, coupled heat with the tool, enhanced model) gives the same
+/// bits with its loops in index order and in a pool of two threads.
+#[test]
+fn the_cut_has_the_same_bits_in_order_and_in_parallel() {
+    let mut case = swarf::case::Case::builtin_default();
+    case.workpiece.particles_over_height = 7;
+    // Fast, so that the tool reaches the workpiece within the steps.
+    case.tool.speed = 100.0;
+    let run = |par| {
+        rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| {
+            let (mut solid, mut contact) = swarf::cutting::build_with(&case, 3);
+            solid.set_par(par);
+            for _ in 0..400 {
+                solid.step_with(&mut contact).unwrap();
+            }
+            let temps = solid.thermal.as_ref().map(|t| t.audit(&solid.p));
+            (solid.p.clone(), solid.energies(), temps)
+        })
+    };
+    let (a, b) = (run(Par::Seq), run(Par::Rayon));
+    assert!(a.0 == b.0, "particle state differs between Par::Seq and Par::Rayon");
+    assert_eq!(a.1, b.1);
+    assert_eq!(a.2, b.2);
+    assert!(a.0.f_ext.iter().any(|f| f.norm() > 0.0), "the tool should touch the workpiece within the steps");
 }
 
 #[test]

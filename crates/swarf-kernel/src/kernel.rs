@@ -24,17 +24,23 @@ pub trait Kernel<const D: usize>: Copy + Send + Sync + 'static {
     /// gradient with respect to particle i is ∇W_ij = F(r) r_ji, r_ji = x_j − x_i.
     fn f(&self, r: f64) -> f64;
 
-    /// (W, F) at the four distances of `r`, lane by lane the bits of [`w`](Self::w) and
-    /// [`f`](Self::f): the neighbour search evaluates four pairs at a time.
+    /// ∇_x W(|x|): the gradient at offset `x` from the kernel centre, zero at `x = 0`.
+    fn gradient(&self, x: Vector<D>) -> Vector<D> {
+        -x * self.f(x.norm())
+    }
+}
+
+/// A kernel evaluated for four pairs at once, as the neighbour search and the pair pass
+/// do. The lanes are an evaluation strategy, not part of the kernel's definition: the
+/// default takes [`Kernel::w`] and [`Kernel::f`] lane by lane, and a kernel may give a
+/// vectorised body with the same bits.
+pub trait LaneKernel<const D: usize>: Kernel<D> {
+    /// (W, F) at the four distances of `r`, lane by lane the bits of [`Kernel::w`] and
+    /// [`Kernel::f`].
     #[inline]
     fn w_f_x4(&self, r: f64x4) -> (f64x4, f64x4) {
         let r = r.to_array();
         (f64x4::new(r.map(|r| self.w(r))), f64x4::new(r.map(|r| self.f(r))))
-    }
-
-    /// ∇_x W(|x|): the gradient at offset `x` from the kernel centre, zero at `x = 0`.
-    fn gradient(&self, x: Vector<D>) -> Vector<D> {
-        -x * self.f(x.norm())
     }
 }
 
@@ -111,6 +117,9 @@ impl<const D: usize> Kernel<D> for CubicSpline<D> {
         let f = if q < 1.0 { inner } else { outer };
         if q < 2.0 { f } else { 0.0 }
     }
+}
+
+impl<const D: usize> LaneKernel<D> for CubicSpline<D> {
     #[inline]
     fn w_f_x4(&self, r: f64x4) -> (f64x4, f64x4) {
         // The operations of `w` and `f` in the same order, in four lanes.
@@ -162,6 +171,8 @@ impl<const D: usize> WendlandC2<D> {
     }
 }
 
+impl<const D: usize> LaneKernel<D> for WendlandC2<D> {}
+
 impl<const D: usize> Kernel<D> for WendlandC2<D> {
     fn h(&self) -> f64 {
         self.h
@@ -211,7 +222,7 @@ mod tests {
     /// of the break points q = 1 and q = 2, at r = 0 and beyond the support.
     #[test]
     fn four_lanes_have_the_scalar_bits() {
-        fn check<const D: usize, K: Kernel<D>>(k: &K) {
+        fn check<const D: usize, K: LaneKernel<D>>(k: &K) {
             let h = k.h();
             let mut rs: Vec<f64> = (0..=2500).map(|n| n as f64 * 1e-3 * h).collect();
             for q in [1.0f64, 2.0] {

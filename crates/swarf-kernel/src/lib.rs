@@ -32,7 +32,7 @@ pub mod lattice;
 pub mod neighbours;
 mod par;
 
-pub use kernel::{CubicSpline, Kernel, WendlandC2};
+pub use kernel::{CubicSpline, Kernel, LaneKernel, WendlandC2};
 pub use nalgebra;
 pub use neighbours::{Kept, NeighbourList, NeighbourSearch, Pair, Row, brute_force_neighbours, cell_sort_permutation};
 pub use par::{

@@ -10,7 +10,7 @@ use crate::par::{GRAIN, Par, TASK_LEN, for_each_mut, for_each_row_mut, for_each_
 use rayon::prelude::*;
 use wide::f64x4;
 
-use crate::{Kernel, Vector};
+use crate::{LaneKernel, Vector};
 
 /// One neighbour j of a particle i, with the kernel values every operator needs. The
 /// offset r_ji = x_j − x_i is not stored (24 bytes a pair instead of 40): the list keeps the
@@ -232,7 +232,7 @@ impl<const D: usize> NeighbourList<D> {
     }
     /// Builds a list from explicit rows (for tests and for codes with their own search).
     /// The geometry of each pair is computed from `x` and `kernel`.
-    pub fn from_rows<K: Kernel<D>>(x: &[Vector<D>], rows: &[Vec<usize>], kernel: &K) -> Self {
+    pub fn from_rows<K: LaneKernel<D>>(x: &[Vector<D>], rows: &[Vec<usize>], kernel: &K) -> Self {
         assert_eq!(x.len(), rows.len());
         let mut nl = Self::new();
         for (i, row) in rows.iter().enumerate() {
@@ -278,7 +278,7 @@ impl<const D: usize> NeighbourList<D> {
 }
 
 #[inline]
-fn pair_geometry<const D: usize, K: Kernel<D>>(x: &[Vector<D>], i: usize, j: usize, kernel: &K) -> Pair {
+fn pair_geometry<const D: usize, K: LaneKernel<D>>(x: &[Vector<D>], i: usize, j: usize, kernel: &K) -> Pair {
     let r = (x[j] - x[i]).norm();
     Pair { w: kernel.w(r), f: kernel.f(r), j: j as u32 }
 }
@@ -343,7 +343,7 @@ fn count_long<const D: usize>(
 /// the indices shifted by `shift`: the kernel four at a time, in four lanes, with the bits
 /// of one pair at a time. Returns the row.
 #[inline]
-fn form_masked<'a, const D: usize, K: Kernel<D>>(
+fn form_masked<'a, const D: usize, K: LaneKernel<D>>(
     x: &[Vector<D>],
     i: usize,
     r: &[u32],
@@ -386,7 +386,7 @@ fn form_masked<'a, const D: usize, K: Kernel<D>>(
 
 /// The pairs of a row longer than 64 candidates, in order, each passed to `push`.
 #[allow(clippy::too_many_arguments)]
-fn form_long<const D: usize, K: Kernel<D>>(
+fn form_long<const D: usize, K: LaneKernel<D>>(
     x: &[Vector<D>],
     i: usize,
     r: &[u32],
@@ -607,7 +607,13 @@ impl<const D: usize> NeighbourSearch<D> {
 
     /// Fills `out` with the neighbours of every particle at positions `x` and their
     /// geometry under `kernel`. Returns true when the candidate list was rebuilt.
-    pub fn update<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) -> bool {
+    pub fn update<K: LaneKernel<D>>(
+        &mut self,
+        x: &[Vector<D>],
+        kernel: &K,
+        par: Par,
+        out: &mut NeighbourList<D>,
+    ) -> bool {
         let rebuilt = self.prepare(x, par);
         self.fill_where(x, kernel, par, &|_, _| true, out);
         rebuilt
@@ -636,7 +642,7 @@ impl<const D: usize> NeighbourSearch<D> {
     /// `keep(i, j)` holds (for example the pairs within one body, or those between two),
     /// in the order and with the bits of [`update`](Self::update). Call
     /// [`prepare`](Self::prepare) with the same `x` first.
-    pub fn fill_where<K: Kernel<D>>(
+    pub fn fill_where<K: LaneKernel<D>>(
         &mut self,
         x: &[Vector<D>],
         kernel: &K,
@@ -653,7 +659,7 @@ impl<const D: usize> NeighbourSearch<D> {
     /// holds (a second body searched alone): the same pairs and bits as the rows of a
     /// search over both bodies that finds no pair between them. Call
     /// [`prepare`](Self::prepare) with the same `x` first.
-    pub fn append_to<K: Kernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) {
+    pub fn append_to<K: LaneKernel<D>>(&mut self, x: &[Vector<D>], kernel: &K, par: Par, out: &mut NeighbourList<D>) {
         let mut none = vec![(); x.len()];
         self.fill_rows(x, kernel, par, &|_, _| true, true, out, &mut none, &|_, _: Row<'_>, _| {});
     }
@@ -672,7 +678,7 @@ impl<const D: usize> NeighbourSearch<D> {
         visit: &F,
     ) -> bool
     where
-        K: Kernel<D>,
+        K: LaneKernel<D>,
         U: Send,
         F: Fn(usize, Row<'_>, &mut U) + Sync,
     {
@@ -688,7 +694,7 @@ impl<const D: usize> NeighbourSearch<D> {
     /// [`prepare`](Self::prepare) with the same `x` first.
     pub fn visit_rows<K, U, F>(&self, x: &[Vector<D>], kernel: &K, par: Par, items: &mut [U], visit: &F)
     where
-        K: Kernel<D>,
+        K: LaneKernel<D>,
         U: Send,
         F: Fn(usize, Row<'_>, &mut U) + Sync,
     {
@@ -772,7 +778,7 @@ impl<const D: usize> NeighbourSearch<D> {
         items: &mut [U],
         visit: &F,
     ) where
-        K: Kernel<D>,
+        K: LaneKernel<D>,
         U: Send,
         F: Fn(usize, Row<'_>, &mut U) + Sync,
     {
@@ -932,7 +938,7 @@ pub fn brute_force_neighbours<const D: usize>(x: &[Vector<D>], radius: f64) -> V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::CubicSpline;
+    use crate::{CubicSpline, Kernel};
     use proptest::prelude::*;
 
     fn rows<const D: usize>(nl: &NeighbourList<D>) -> Vec<Vec<usize>> {

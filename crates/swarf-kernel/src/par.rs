@@ -15,6 +15,18 @@ pub enum Par {
     Rayon,
 }
 
+impl Par {
+    /// The fewest items one rayon job of a loop over particles takes: `grain` with
+    /// [`Par::Rayon`], all of them with [`Par::Seq`] (one job, run in index order). For the
+    /// loops that zip several arrays in rayon directly: `.with_min_len(par.min_len(g))`.
+    pub fn min_len(self, grain: usize) -> usize {
+        match self {
+            Par::Seq => usize::MAX,
+            Par::Rayon => grain.max(1),
+        }
+    }
+}
+
 /// Rows handed to one task at the least; below this the work runs sequentially.
 pub(crate) const GRAIN: usize = 512;
 

@@ -16,7 +16,7 @@
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use swarf_kernel::{
-    CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, TASK_LEN, cell_sort_permutation, fixed_sum,
+    CubicSpline, Kernel, LaneKernel, NeighbourList, NeighbourSearch, Par, TASK_LEN, cell_sort_permutation, fixed_sum,
 };
 use swarf_material::presets::Material;
 use swarf_material::{Deviator, HardeningCache, ReturnError, radial_return_cached, radial_return_from};
@@ -30,6 +30,9 @@ use crate::particles::{Particles, flags};
 pub struct SolidParams {
     /// Initial particle spacing Δx \[m\].
     pub dx: f64,
+    /// How the loops over particles run: [`Par::Rayon`] in the current thread pool, or
+    /// [`Par::Seq`] in index order; the bits are the same either way.
+    pub par: Par,
     /// Smoothing length over spacing, h/Δx [–].
     pub h_over_dx: f64,
     /// Artificial viscosity α, β and η [–].
@@ -73,6 +76,7 @@ impl SolidParams {
     pub fn standard(dx: f64) -> Self {
         Self {
             dx,
+            par: Par::Rayon,
             h_over_dx: 1.5,
             av_alpha: 1.0,
             av_beta: 1.0,
@@ -346,8 +350,8 @@ pub trait ExternalForces {
     /// Writes the force on every particle into `state.f_ext` [N m⁻¹], and its tangential
     /// (friction) part into `state.f_fric`, from the half-step positions and velocities at
     /// time `t` \[s\] with step `dt` \[s\]; `state` gives access to the particle arrays
-    /// (friction memory, masses).
-    fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles);
+    /// (friction memory, masses); its loops over particles run as `par`.
+    fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles, par: Par);
     /// The velocity of the body that exerts the forces [m s⁻¹], for the work it does.
     fn body_velocity(&self) -> Vector2<f64> {
         Vector2::zeros()
@@ -362,7 +366,7 @@ pub trait ExternalForces {
 pub struct NoForces;
 
 impl ExternalForces for NoForces {
-    fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles) {
+    fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles, _: Par) {
         state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
         state.f_fric.iter_mut().for_each(|f| *f = Vector2::zeros());
     }
@@ -612,6 +616,15 @@ impl Solid {
         self.with_thermal_and_tool(setup, None)
     }
 
+    /// Runs the loops over particles of the solid and its heat as `par` from the next step
+    /// on (the results are the same bits either way).
+    pub fn set_par(&mut self, par: Par) {
+        self.params.par = par;
+        if let Some(th) = self.thermal.as_mut() {
+            th.par = par;
+        }
+    }
+
     /// As [`with_thermal`](Self::with_thermal), with a rigid heat-conducting `tool` that
     /// exchanges heat with the workpiece where they touch.
     pub fn with_thermal_and_tool(
@@ -621,7 +634,8 @@ impl Solid {
     ) -> Self {
         let m = &self.material;
         let prm = &self.params;
-        let mut th = crate::thermal::Thermal::new(setup, &mut self.p, m.conductivity, m.specific_heat, prm.dx, prm.h());
+        let mut th =
+            crate::thermal::Thermal::new(setup, &mut self.p, m.conductivity, m.specific_heat, prm.dx, prm.h(), prm.par);
         if let Some(tool) = tool {
             th = th.with_tool(&self.p, tool, prm.skin_over_dx * prm.dx);
         }
@@ -774,6 +788,7 @@ impl Solid {
     }
 
     fn predict(&mut self, half: f64) {
+        let par = self.params.par;
         if let Some(th) = self.thermal.as_mut() {
             th.predict(&self.p, half);
         }
@@ -783,6 +798,7 @@ impl Solid {
         (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.vol[..], &mut self.terms[..])
             .into_par_iter()
             .enumerate()
+            .with_min_len(par.min_len(1))
             .with_max_len(TASK_LEN)
             .for_each(|(i, (xh, vh, rh, vol, terms))| {
                 let r = &rates[i];
@@ -817,7 +833,7 @@ impl Solid {
         let store = always_store || self.keep_neighbours || refresh;
         // The contact forces read no neighbours and write nothing the pair pass reads
         // except the external force, which it adds to the acceleration.
-        ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p);
+        ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p, self.params.par);
         lap(clock, &mut self.times.contact);
         let rebuilt = self.pair_pass(store);
         self.nl_fresh = store;
@@ -987,15 +1003,15 @@ impl Solid {
             body(i, row.kept().j(), row.kept().len(), Some(row), out)
         };
         if store {
-            self.search.update_with(xh, kernel, Par::Rayon, &mut self.nl, &mut self.rates, &row_pass)
+            self.search.update_with(xh, kernel, prm.par, &mut self.nl, &mut self.rates, &row_pass)
         } else {
-            let rebuilt = self.search.prepare(xh, Par::Rayon);
+            let rebuilt = self.search.prepare(xh, prm.par);
             if corrected {
-                self.search.visit_rows(xh, kernel, Par::Rayon, &mut self.rates, &row_pass);
+                self.search.visit_rows(xh, kernel, prm.par, &mut self.rates, &row_pass);
             } else {
                 let kept_pass =
                     |i: usize, kept: swarf_kernel::Kept<'_>, out: &mut Rates| body(i, kept.j(), kept.len(), None, out);
-                self.search.visit_kept(xh, Par::Rayon, &mut self.rates, &kept_pass);
+                self.search.visit_kept(xh, prm.par, &mut self.rates, &kept_pass);
             }
             rebuilt
         }
@@ -1031,7 +1047,7 @@ impl Solid {
         )
             .into_par_iter()
             .enumerate()
-            .with_min_len(256)
+            .with_min_len(self.params.par.min_len(256))
             .with_max_len(TASK_LEN)
             .for_each(|(i, (x, v, rho, s, eps, rate, temp, q, power, failed, cache))| {
                 let d = &rates_of[i];
@@ -1068,7 +1084,7 @@ impl Solid {
         let el = self.material.elastic;
         let g = el.shear_modulus();
         let p = &self.p;
-        let [kinetic, elastic] = fixed_sum(p.len(), Par::Rayon, |i| {
+        let [kinetic, elastic] = fixed_sum(p.len(), self.params.par, |i| {
             [
                 0.5 * p.mass[i] * p.v[i].norm_squared(),
                 p.mass[i] / p.rho[i] * p.s[i].energy_density(g) + p.mass[i] * el.pressure_energy(p.rho[i]),
@@ -1086,7 +1102,7 @@ impl Solid {
         // velocity (v_n + v_{n+1})/2, which makes the change of kinetic energy exactly the
         // work of all forces: what the penalty springs do differently from a continuous
         // spring then shows in their own line, not in the residual.
-        let sums = fixed_sum(p.len(), Par::Rayon, |i| {
+        let sums = fixed_sum(p.len(), self.params.par, |i| {
             // Friction acts where a contact force does (a particle apart from the body may
             // keep its friction force as the memory of its next contact).
             let f = p.f_ext[i];

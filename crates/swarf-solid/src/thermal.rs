@@ -169,13 +169,16 @@ pub struct Thermal {
     /// The pairs between the bodies (the few near the contact). The workpiece's own pairs
     /// are the solid's list; a refresh appends the tool's rows to it.
     nl_cross: NeighbourList<2>,
+    /// How the loops over particles run (the solid's).
+    pub(crate) par: Par,
 }
 
 impl Thermal {
     /// Coupling for the particles `p` of one material with conductivity `k`
-    /// [W m⁻¹ K⁻¹] and specific heat `cp` [J kg⁻¹ K⁻¹] at spacing `dx` \[m\].
-    /// Held (Dirichlet) particles are set to the ambient temperature.
-    pub fn new(setup: ThermalSetup, p: &mut Particles, k: f64, cp: f64, dx: f64, h: f64) -> Self {
+    /// [W m⁻¹ K⁻¹] and specific heat `cp` [J kg⁻¹ K⁻¹] at spacing `dx` \[m\] and smoothing
+    /// length `h` \[m\], its loops run as `par`. Held (Dirichlet) particles are set to the
+    /// ambient temperature.
+    pub fn new(setup: ThermalSetup, p: &mut Particles, k: f64, cp: f64, dx: f64, h: f64, par: Par) -> Self {
         let n = p.len();
         let held: Vec<bool> = (0..n).map(|i| setup.dirichlet_clamped && p.flags[i] & flags::CLAMPED != 0).collect();
         for i in 0..n {
@@ -211,6 +214,7 @@ impl Thermal {
             tool_search: None,
             kernel: CubicSpline::new(h),
             nl_cross: NeighbourList::new(),
+            par,
         };
         s.audit.initial_thermal = s.thermal_energy(p);
         s.audit.thermal = s.audit.initial_thermal;
@@ -261,10 +265,10 @@ impl Thermal {
 
     /// Σ m c_p T of workpiece and tool [J m⁻¹].
     pub fn thermal_energy(&self, p: &Particles) -> f64 {
-        let [work] = fixed_sum(p.len(), Par::Rayon, |i| [p.mass[i] * self.specific_heat * p.temp[i]]);
+        let [work] = fixed_sum(p.len(), self.par, |i| [p.mass[i] * self.specific_heat * p.temp[i]]);
         let tool: f64 = self.tool.as_ref().map_or(0.0, |t| {
             let m = t.density * self.dx * self.dx;
-            fixed_sum(t.temp.len(), Par::Rayon, |i| [m * t.specific_heat * t.temp[i]])[0]
+            fixed_sum(t.temp.len(), self.par, |i| [m * t.specific_heat * t.temp[i]])[0]
         });
         work + tool
     }
@@ -284,7 +288,7 @@ impl Thermal {
         let n = self.n_work;
         let tool = self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]);
         let rate = &self.rate;
-        self.t_half.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, th)| {
+        self.t_half.par_iter_mut().enumerate().with_min_len(self.par.min_len(4096)).for_each(|(i, th)| {
             let t = if i < n { p.temp[i] } else { tool[i - n] };
             *th = t + half * rate[i];
         });
@@ -313,12 +317,14 @@ impl Thermal {
             // The workpiece's half-step volumes and ρ c_p beside the tool's, for the
             // conduction and the surface losses (between refreshes the passes below read
             // the solid's arrays directly, the same values).
-            (&mut self.vol[..n], &mut self.rho_cp[..n]).into_par_iter().enumerate().with_min_len(4096).for_each(
-                |(i, (v, rc))| {
+            (&mut self.vol[..n], &mut self.rho_cp[..n])
+                .into_par_iter()
+                .enumerate()
+                .with_min_len(self.par.min_len(4096))
+                .for_each(|(i, (v, rc))| {
                     *v = vol[i];
                     *rc = rho[i] * cp;
-                },
-            );
+                });
             self.refresh_conduction(p, xh, nl, t);
         }
         // The heat a Dirichlet layer takes is what conduction carries out of the free
@@ -327,7 +333,7 @@ impl Thermal {
         // One pass: each particle's dT/dt, and its part of the held power.
         let (hold, tool_vol, cond, rho_cp, loss) =
             (&self.held, &self.vol, &self.cond_rate, &self.rho_cp, &self.loss_rate);
-        let [held] = fixed_sum_mut(&mut self.rate, Par::Rayon, |i, r| {
+        let [held] = fixed_sum_mut(&mut self.rate, self.par, |i, r| {
             let (source, rc) = if i < n { (p.q_plastic[i] + p.q_fric[i], rho[i] * cp) } else { (0.0, rho_cp[i]) };
             *r = if hold[i] { 0.0 } else { (cond[i] + source) / rc + loss[i] };
             [match (hold[i], i < n) {
@@ -354,18 +360,18 @@ impl Thermal {
             // The pairs within the tool, after the workpiece's rows of the solid's list
             // (the same positions, so the same pairs and bits as a search over both). The
             // list then holds the positions of both bodies.
-            tool_search.prepare(&self.tool_x, Par::Rayon);
-            tool_search.append_to(&self.tool_x, &self.kernel, Par::Rayon, nl);
+            tool_search.prepare(&self.tool_x, self.par);
+            tool_search.append_to(&self.tool_x, &self.kernel, self.par, nl);
             // Candidates only between the bodies: the search holds none within either.
             let between = |i: usize, j: usize| (i < n) != (j < n);
             let x = nl.positions();
-            search.prepare_where(x, Par::Rayon, &between);
-            search.fill_where(x, &self.kernel, Par::Rayon, &between, &mut self.nl_cross);
+            search.prepare_where(x, self.par, &between);
+            search.fill_where(x, &self.kernel, self.par, &between, &mut self.nl_cross);
         } else if self.nl_cross.len() != n {
             self.nl_cross = NeighbourList::empty(xh);
         }
         let (nl_body, nl_cross) = (&*nl, &self.nl_cross);
-        self.cond.update_geometry(&self.vol, nl_body, model == ThermalModel::Enhanced, Par::Rayon);
+        self.cond.update_geometry(&self.vol, nl_body, model == ThermalModel::Enhanced, self.par);
         self.cond.div_k_grad_bodies(
             model,
             &self.t_half,
@@ -373,7 +379,7 @@ impl Thermal {
             &self.vol,
             nl_body,
             nl_cross,
-            Par::Rayon,
+            self.par,
             &mut self.cond_rate,
         );
         self.surface.clear();
@@ -451,7 +457,7 @@ impl Thermal {
     /// Adds the step's heat sources (the ones the rates saw: call it before the plastic
     /// update replaces them) and boundary flows to the audit.
     pub(crate) fn audit_sources(&mut self, p: &Particles, vol: &[f64], dt: f64, flows: (f64, f64)) {
-        let [plastic, friction] = fixed_sum(p.len(), Par::Rayon, |i| [vol[i] * p.q_plastic[i], vol[i] * p.q_fric[i]]);
+        let [plastic, friction] = fixed_sum(p.len(), self.par, |i| [vol[i] * p.q_plastic[i], vol[i] * p.q_fric[i]]);
         self.audit.plastic_heat += plastic * dt;
         self.audit.frictional_heat += friction * dt;
         self.audit.surface_loss += flows.0 * dt;
@@ -468,7 +474,8 @@ impl Thermal {
     pub(crate) fn finish_correct(&mut self, dt: f64) {
         if let Some(t) = self.tool.as_mut() {
             let rate = &self.rate[self.n_work..];
-            t.temp.par_iter_mut().zip(rate).with_min_len(4096).for_each(|(tt, r)| *tt += dt * r);
+            let grain = self.par.min_len(4096);
+            t.temp.par_iter_mut().zip(rate).with_min_len(grain).for_each(|(tt, r)| *tt += dt * r);
         }
     }
 

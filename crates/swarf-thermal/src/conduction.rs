@@ -6,14 +6,26 @@ use swarf_ops::{
     surface_indicator, surface_refined,
 };
 
-/// Which Laplacian a particle set uses (`docs/model.md`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which Laplacian a particle set uses (`docs/model.md`); in a case file `thermal.model`,
+/// spelt `"reference"` or `"enhanced"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ThermalModel {
     /// Brookshaw's heat-flux form everywhere (harmonic-mean k).
     Reference,
     /// FMFS at interior particles (λ ≥ λ_s, and a well-conditioned correction),
     /// Brookshaw at surface particles.
     Enhanced,
+}
+
+impl ThermalModel {
+    /// The model's name in case files and outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            ThermalModel::Reference => "reference",
+            ThermalModel::Enhanced => "enhanced",
+        }
+    }
 }
 
 /// The explicit stability limit Δt_th = 0.1 ρ c_p h² / k \[s\], the smallest over particles

@@ -16,12 +16,13 @@
 use std::time::Instant;
 
 use serde_json::{Map, Value, json};
-use swarf::case::{Case, ModelName};
+use swarf::case::Case;
 use swarf::checkpoint::{Reader, Writer};
 use swarf::cutting::build;
 use swarf::{PhaseTimes, Solid};
+use swarf_thermal::ThermalModel;
 
-fn main_case(n: usize, model: ModelName) -> Case {
+fn main_case(n: usize, model: ThermalModel) -> Case {
     let mut c = Case::ti6al4v_318(n);
     c.thermal.model = model;
     c
@@ -82,7 +83,7 @@ fn main() {
     let mut cases = Map::new();
 
     // cutting_step_full.
-    let case = main_case(41, ModelName::Enhanced);
+    let case = main_case(41, ThermalModel::Enhanced);
     let (mut solid, mut contact) = build(&case);
     let t_warm = warm_cut / case.tool.speed;
     let t0 = Instant::now();
@@ -104,7 +105,7 @@ fn main() {
         s.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
         (s, contact)
     };
-    let (mut reference, mut ref_contact) = restored(&main_case(41, ModelName::Reference));
+    let (mut reference, mut ref_contact) = restored(&main_case(41, ThermalModel::Reference));
     // The twin of the two-copy timing.
     let (mut twin, mut twin_contact) = restored(&case);
     // The timings interleaved in blocks of 100 steps, so that a slow spell of the machine
@@ -168,7 +169,7 @@ fn main() {
     let mut m = Map::new();
     let mut rates = Vec::new();
     for n in [21usize, 41, 81] {
-        let (mut s, mut c) = build(&main_case(n, ModelName::Enhanced));
+        let (mut s, mut c) = build(&main_case(n, ThermalModel::Enhanced));
         for _ in 0..steps / 2 {
             s.step_with(&mut c).expect("a stable warm-up");
         }

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use swarf_material::presets;
+pub use swarf_thermal::ThermalModel;
 
 /// The workpiece material (Johnson–Cook solid).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -275,22 +276,12 @@ impl Contact {
     }
 }
 
-/// Which thermal model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ModelName {
-    /// Brookshaw everywhere, insulated surfaces.
-    Reference,
-    /// FMFS inside, Dirichlet clamped layers, convection and radiation.
-    Enhanced,
-}
-
 /// The thermal model and its constants.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Thermal {
     /// "reference" or "enhanced".
-    pub model: ModelName,
+    pub model: ThermalModel,
     /// Ambient and initial temperature T∞ \[K\].
     pub ambient: f64,
     /// Convection coefficient h_c [W m⁻² K⁻¹] of the open surfaces: the enhanced model's,
@@ -387,7 +378,7 @@ impl Case {
             cut: Cut { distance: 2e-3, steady_from: 0.1 },
             contact: Contact::coulomb(0.35, 1.0),
             thermal: Thermal {
-                model: ModelName::Enhanced,
+                model: ThermalModel::Enhanced,
                 ambient: 300.0,
                 convection: Some(50.0),
                 emissivity: Some(0.3),
@@ -458,7 +449,7 @@ impl Case {
     pub fn unused_keys(&self) -> Vec<String> {
         let th = &self.thermal;
         let mut out = Vec::new();
-        if th.model == ModelName::Reference {
+        if th.model == ThermalModel::Reference {
             for (k, v) in th.surface_constants() {
                 if v.is_some() {
                     out.push(format!("thermal.{k} (the reference model's surfaces are insulated)"));
@@ -535,7 +526,7 @@ impl Case {
             }
         }
         let th = &self.thermal;
-        if th.model == ModelName::Enhanced {
+        if th.model == ThermalModel::Enhanced {
             for (k, v) in th.surface_constants() {
                 if v.is_none() {
                     let key = format!("thermal.{k}");
@@ -837,7 +828,7 @@ mod tests {
         assert_eq!(s.workpiece.particles_over_height, 21);
         assert_eq!(s.cut.distance, 0.5e-3);
         assert_eq!(s.contact.friction, 0.5);
-        assert_eq!(s.thermal.model, ModelName::Reference);
+        assert_eq!(s.thermal.model, ThermalModel::Reference);
     }
 
     /// The open surfaces' constants: required by the enhanced model, optional under the

@@ -9,7 +9,7 @@ use swarf_material::presets::Material;
 use swarf_material::{Elastic, JohnsonCook};
 use swarf_thermal::ThermalModel;
 
-use crate::case::{Case, ModelName};
+use crate::case::Case;
 use crate::particles::{Particles, flags};
 use crate::solid::{Solid, SolidParams, StepError};
 use crate::thermal::{RigidBody, ThermalSetup};
@@ -206,14 +206,11 @@ pub fn build_with(case: &Case, conduction_every: u32) -> (Solid, ToolContact) {
     let reach = t.size.max(case.cut.distance);
     params.domain_min = Vector2::new(-margin - reach, -margin);
     params.domain_max = Vector2::new(w.length + margin, w.height + margin + reach);
-    let model = match case.thermal.model {
-        ModelName::Reference => ThermalModel::Reference,
-        ModelName::Enhanced => ThermalModel::Enhanced,
-    };
+    let model = case.thermal.model;
     // The case's own constants for the open surfaces (present whenever the model uses
     // them, `Case::check`).
     let surfaces = match (case.thermal.model, case.thermal.convection, case.thermal.emissivity) {
-        (ModelName::Enhanced, Some(h), Some(e)) => ThermalSetup::open_surfaces(h, e, ambient),
+        (ThermalModel::Enhanced, Some(h), Some(e)) => ThermalSetup::open_surfaces(h, e, ambient),
         _ => Vec::new(),
     };
     let setup = ThermalSetup { conduction_every, ..ThermalSetup::new(model, ambient, surfaces) };
@@ -833,10 +830,7 @@ fn drive_in_pool(
         wall_seconds: wall,
         particle_steps_per_second: solid.step as f64 * solid.p.len() as f64 / wall,
         threads: rayon::current_num_threads(),
-        thermal_model: match case.thermal.model {
-            ModelName::Reference => "reference".into(),
-            ModelName::Enhanced => "enhanced".into(),
-        },
+        thermal_model: case.thermal.model.name().into(),
         friction: case.contact.friction,
         friction_law: case.contact.law.as_str().into(),
         heat_j_per_m: [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed],

@@ -121,8 +121,5 @@ pub fn plot_run(out: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 fn model_name(case: &Case) -> &'static str {
-    match case.thermal.model {
-        crate::case::ModelName::Reference => "reference",
-        crate::case::ModelName::Enhanced => "enhanced",
-    }
+    case.thermal.model.name()
 }

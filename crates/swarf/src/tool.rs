@@ -9,6 +9,7 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
+use swarf_kernel::Par;
 use swarf_material::{ContactState, Friction, FrictionLaw, JohnsonCook, stick_slip};
 use swarf_thermal::frictional_heat;
 
@@ -319,7 +320,7 @@ impl ToolContact {
 }
 
 impl ExternalForces for ToolContact {
-    fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles) {
+    fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles, par: Par) {
         let shift = self.displacement(t);
         let (geo, vt, kappa, law, eta) =
             (self.geometry.outline(), self.velocity, self.kappa, self.friction, self.heat_fraction);
@@ -340,7 +341,7 @@ impl ExternalForces for ToolContact {
         )
             .into_par_iter()
             .enumerate()
-            .with_min_len(512)
+            .with_min_len(par.min_len(512))
             .map(|(i, (f_ext, f_fric, q_fric, code, steps, apart))| match geo.penetration(x[i] - shift) {
                 None => {
                     *f_ext = Vector2::zeros();
@@ -531,7 +532,7 @@ mod tests {
         let v = vec![Vector2::new(5.0, 3.0), Vector2::zeros()];
         let x = p.x.clone();
         let dt = 5e-10;
-        c.apply(0.0, dt, &x, &v, &mut p);
+        c.apply(0.0, dt, &x, &v, &mut p, Par::Seq);
         let f = p.f_ext[0];
         let m = p.mass[0];
         let f_n = 0.1 * m * 1e-9 / (dt * dt);
@@ -549,7 +550,7 @@ mod tests {
         assert_eq!(c.last.rake_contacts, 1);
         assert!((c.max_penetration - 1e-9).abs() < 1e-15);
         // The tool moves in +x: later the same point is deeper inside.
-        c.apply(2e-7, dt, &x, &v, &mut p);
+        c.apply(2e-7, dt, &x, &v, &mut p, Par::Seq);
         assert_eq!(c.in_contact, 1);
         assert!((c.max_penetration - (1e-9 + 5.0 * 2e-7)).abs() < 1e-12);
     }
