@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 
 use swarf_kernel::Vector;
 use swarf_kernel::lattice::{SplitMix64, lattice};
-use swarf_thermal::{Convection, HeatSolver, Radiation, STEFAN_BOLTZMANN, SurfaceSum, ThermalModel};
+use swarf_thermal::{Convection, HeatSolver, Radiation, STEFAN_BOLTZMANN, SurfaceLaw, ThermalModel};
 
 use crate::plot::{Series, loglog, particle_map};
 use crate::report::observed_order;
@@ -159,8 +159,8 @@ pub fn heat_square_convective(opts: &Options, r: &mut Report) {
             let dx = 2.0 / n as f64;
             let x = lattice([n, n], dx, V2::repeat(-1.0 + 0.5 * dx));
             let t0 = vec![1.0; x.len()];
-            let mut s =
-                HeatSolver::new(x, dx, 1.0, 1.0, t0, model).with_surface_flux(Convection { h: 1.0, ambient: 0.0 });
+            let mut s = HeatSolver::new(x, dx, 1.0, 1.0, t0, model)
+                .with_surfaces(vec![SurfaceLaw::Convection(Convection { h: 1.0, ambient: 0.0 })]);
             let mut l2 = 0.0;
             for fo in [0.2, 0.5] {
                 s.run_until(fo);
@@ -230,7 +230,8 @@ pub fn radiation_lumped(_: &Options, r: &mut Report) {
     let (k, rho_cp, eps) = (10.0, 15_250.0 * 292.0, 0.3);
     let x = lattice([n, n], dx, V2::zeros());
     let rad = Radiation { emissivity: eps, sigma: STEFAN_BOLTZMANN, ambient: 300.0 };
-    let mut s = HeatSolver::new(x, dx, k, rho_cp, vec![1000.0; n * n], ThermalModel::Enhanced).with_surface_flux(rad);
+    let mut s = HeatSolver::new(x, dx, k, rho_cp, vec![1000.0; n * n], ThermalModel::Enhanced)
+        .with_surfaces(vec![SurfaceLaw::Radiation(rad)]);
     let open = s.open().iter().filter(|&&o| o).count();
     r.within(case, "open_particles_over_perimeter", open as f64 / (4 * (n - 1)) as f64, 1.0, 1.0);
     let t_end = 10.0;
@@ -311,11 +312,11 @@ pub fn energy_audit_block(_: &Options, r: &mut Report) {
     let bottom: Vec<bool> = x.iter().map(|p| p.y < 0.5 * dx).collect();
     for (model, name) in [(ThermalModel::Reference, "reference"), (ThermalModel::Enhanced, "enhanced")] {
         for held in [false, true] {
-            let flux = SurfaceSum(
-                Convection { h: 500.0, ambient: 300.0 },
-                Radiation { emissivity: 0.3, sigma: STEFAN_BOLTZMANN, ambient: 300.0 },
-            );
-            let mut s = HeatSolver::new(x.clone(), dx, k, rho_cp, vec![300.0; x.len()], model).with_surface_flux(flux);
+            let flux = vec![
+                SurfaceLaw::Convection(Convection { h: 500.0, ambient: 300.0 }),
+                SurfaceLaw::Radiation(Radiation { emissivity: 0.3, sigma: STEFAN_BOLTZMANN, ambient: 300.0 }),
+            ];
+            let mut s = HeatSolver::new(x.clone(), dx, k, rho_cp, vec![300.0; x.len()], model).with_surfaces(flux);
             if held {
                 s = s.with_dirichlet(bottom.clone(), 300.0);
             }

@@ -5,8 +5,8 @@
 
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, fixed_sum, fixed_sum_mut};
-use swarf_thermal::{Conduction, Convection, Radiation, STEFAN_BOLTZMANN, SurfaceLaw, ThermalModel, add_surface_loss};
+use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, fixed_sum};
+use swarf_thermal::{Convection, HeatStep, Radiation, STEFAN_BOLTZMANN, SurfaceLaw, ThermalModel};
 
 use crate::particles::{Particles, flags};
 
@@ -137,31 +137,16 @@ pub struct Thermal {
     pub tool: Option<RigidBody>,
     conductivity: f64,
     specific_heat: f64,
-    cond: Conduction<2>,
+    /// The heat step over the workpiece's particles followed by the tool's.
+    heat: HeatStep<2>,
     dx: f64,
     n_work: usize,
-    // Arrays over workpiece particles followed by tool particles.
-    k: Vec<f64>,
-    held: Vec<bool>,
-    open: Vec<bool>,
-    area: Vec<f64>,
+    /// Volumes and ρ c_p of the last refresh, workpiece then tool.
     rho_cp: Vec<f64>,
     vol: Vec<f64>,
     /// The tool's particles' positions at the last refresh \[m\] (the workpiece's are the
     /// solid's half-step positions, which its list keeps).
     tool_x: Vec<Vector2<f64>>,
-    /// dT/dt of the last step [K s⁻¹].
-    pub(crate) rate: Vec<f64>,
-    /// ∇·(k∇T) of the last conduction evaluation [W m⁻³].
-    cond_rate: Vec<f64>,
-    /// Surface-loss part of dT/dt of the last conduction evaluation [K s⁻¹].
-    loss_rate: Vec<f64>,
-    /// Surface-loss power of the last conduction evaluation [W m⁻¹].
-    loss_power: f64,
-    /// The surface flags of the last conduction evaluation.
-    surface: Vec<bool>,
-    /// Temperatures at the half step \[K\].
-    pub(crate) t_half: Vec<f64>,
     /// The search for the pairs between the bodies, and the search over the tool alone.
     search: Option<NeighbourSearch<2>>,
     tool_search: Option<NeighbourSearch<2>>,
@@ -186,30 +171,20 @@ impl Thermal {
                 p.temp[i] = setup.ambient;
             }
         }
-        let mut cond = Conduction::new(setup.lambda_s);
-        cond.set_held(&held);
+        let heat =
+            HeatStep::new(setup.model, setup.surfaces.clone(), setup.lambda_s, vec![k; n], held, vec![dx; n], &p.temp);
         let mut s = Self {
             setup,
             audit: ThermalAudit::default(),
             tool: None,
             conductivity: k,
             specific_heat: cp,
-            cond,
+            heat,
             dx,
             n_work: n,
-            k: vec![k; n],
-            held,
-            open: vec![false; n],
-            area: vec![dx; n],
             rho_cp: vec![0.0; n],
             vol: vec![0.0; n],
             tool_x: Vec::new(),
-            rate: vec![0.0; n],
-            cond_rate: vec![0.0; n],
-            loss_rate: vec![0.0; n],
-            loss_power: 0.0,
-            surface: vec![false; n],
-            t_half: p.temp.clone(),
             search: None,
             tool_search: None,
             kernel: CubicSpline::new(h),
@@ -232,18 +207,11 @@ impl Thermal {
                 }
             }
         }
-        self.k.extend(std::iter::repeat_n(tool.conductivity, nt));
-        self.held.extend(tool.held.iter().map(|&h| h && self.setup.dirichlet_clamped));
-        self.cond.set_held(&self.held);
-        self.open.extend(std::iter::repeat_n(false, nt));
-        self.area.extend(std::iter::repeat_n(self.dx, nt));
+        let held: Vec<bool> = tool.held.iter().map(|&h| h && self.setup.dirichlet_clamped).collect();
+        self.heat.push_body(&vec![tool.conductivity; nt], &held, &vec![self.dx; nt], &tool.temp);
         self.rho_cp.extend(std::iter::repeat_n(tool.density * tool.specific_heat, nt));
         self.vol.extend(std::iter::repeat_n(self.dx * self.dx, nt));
         self.tool_x = tool.x0.clone();
-        self.rate.extend(std::iter::repeat_n(0.0, nt));
-        self.cond_rate.extend(std::iter::repeat_n(0.0, nt));
-        self.loss_rate.extend(std::iter::repeat_n(0.0, nt));
-        self.t_half.extend_from_slice(&tool.temp);
         self.search = Some(NeighbourSearch::new(self.kernel.support_radius(), skin));
         self.tool_search = Some(NeighbourSearch::new(self.kernel.support_radius(), skin));
         self.tool = Some(tool);
@@ -275,23 +243,19 @@ impl Thermal {
 
     /// The surface flags of the last conduction evaluation (λ < λ_s), workpiece then tool.
     pub fn surface(&self) -> &[bool] {
-        &self.surface
+        &self.heat.surface
     }
 
     /// λ of the last step.
     pub fn lambda(&self) -> &[f64] {
-        self.cond.lambda()
+        self.heat.conduction().lambda()
     }
 
     /// Predicts the half-step temperatures.
     pub(crate) fn predict(&mut self, p: &Particles, half: f64) {
         let n = self.n_work;
         let tool = self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]);
-        let rate = &self.rate;
-        self.t_half.par_iter_mut().enumerate().with_min_len(self.par.min_len(4096)).for_each(|(i, th)| {
-            let t = if i < n { p.temp[i] } else { tool[i - n] };
-            *th = t + half * rate[i];
-        });
+        self.heat.predict(|i| if i < n { p.temp[i] } else { tool[i - n] }, half, self.par);
     }
 
     /// dT/dt at the half step (time `t`) from the half-step positions `xh`, volumes `vol`,
@@ -327,29 +291,18 @@ impl Thermal {
                 });
             self.refresh_conduction(p, xh, nl, t);
         }
-        // The heat a Dirichlet layer takes is what conduction carries out of the free
-        // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
-        // Heat generated inside a held particle leaves through the Dirichlet layer.
-        // One pass: each particle's dT/dt, and its part of the held power.
-        let (hold, tool_vol, cond, rho_cp, loss) =
-            (&self.held, &self.vol, &self.cond_rate, &self.rho_cp, &self.loss_rate);
-        let [held] = fixed_sum_mut(&mut self.rate, self.par, |i, r| {
-            let (source, rc) = if i < n { (p.q_plastic[i] + p.q_fric[i], rho[i] * cp) } else { (0.0, rho_cp[i]) };
-            *r = if hold[i] { 0.0 } else { (cond[i] + source) / rc + loss[i] };
-            [match (hold[i], i < n) {
-                (false, true) => -vol[i] * cond[i],
-                (false, false) => -tool_vol[i] * cond[i],
-                (true, true) => vol[i] * (p.q_plastic[i] + p.q_fric[i]),
-                (true, false) => 0.0,
-            }]
-        });
-        (self.loss_power, held)
+        // The workpiece's sources and ρ c_p follow the current state; the tool has no
+        // sources.
+        let (tool_vol, tool_rho_cp) = (&self.vol, &self.rho_cp);
+        let at = |i: usize| {
+            if i < n { (p.q_plastic[i] + p.q_fric[i], rho[i] * cp, vol[i]) } else { (0.0, tool_rho_cp[i], tool_vol[i]) }
+        };
+        self.heat.assemble(at, self.par)
     }
 
     /// Conduction ∇·(k∇T) at the half-step temperatures, the surface flags, and the
     /// surface losses of the open particles.
     fn refresh_conduction(&mut self, p: &Particles, xh: &[Vector2<f64>], nl: &mut NeighbourList<2>, t: f64) {
-        let model = self.setup.model;
         let n = self.n_work;
         if let (Some(tool), Some(search), Some(tool_search)) =
             (&self.tool, self.search.as_mut(), self.tool_search.as_mut())
@@ -371,46 +324,19 @@ impl Thermal {
             self.nl_cross = NeighbourList::empty(xh);
         }
         let (nl_body, nl_cross) = (&*nl, &self.nl_cross);
-        self.cond.update_geometry(&self.vol, nl_body, model == ThermalModel::Enhanced, self.par);
-        self.cond.div_k_grad_bodies(
-            model,
-            &self.t_half,
-            &self.k,
-            &self.vol,
-            nl_body,
-            nl_cross,
-            self.par,
-            &mut self.cond_rate,
-        );
-        self.surface.clear();
-        self.surface.extend_from_slice(self.cond.surface());
-        for i in 0..self.open.len() {
-            // Open: a surface particle that is neither held nor touching the other body.
-            let touching = (i < n && p.f_ext[i] != Vector2::zeros()) || !nl_cross.neighbours(i).is_empty();
-            self.open[i] = self.cond.surface()[i] && !self.held[i] && !touching;
-        }
-        self.loss_rate.iter_mut().for_each(|r| *r = 0.0);
-        self.loss_power = 0.0;
-        if !self.setup.surfaces.is_empty() {
-            self.loss_power = add_surface_loss(
-                &self.setup.surfaces[..],
-                &self.open,
-                &self.area,
-                &self.vol,
-                &self.rho_cp,
-                &self.t_half,
-                &mut self.loss_rate,
-            );
-        }
+        // Open: a surface particle that is neither held nor touching the other body.
+        let touching = |i: usize| (i < n && p.f_ext[i] != Vector2::zeros()) || !nl_cross.neighbours(i).is_empty();
+        self.heat.refresh(&self.vol, &self.rho_cp, nl_body, nl_cross, true, touching, self.par);
     }
 
     /// Writes the thermal state into a checkpoint.
     pub(crate) fn save_state(&self, p: &Particles, w: &mut crate::checkpoint::Writer) {
-        w.slice(&self.rate);
-        w.slice(&self.cond_rate);
-        w.slice(&self.loss_rate);
-        w.f64(self.loss_power);
-        w.slice(&self.surface);
+        let h = &self.heat;
+        w.slice(&h.rate);
+        w.slice(&h.cond_rate);
+        w.slice(&h.loss_rate);
+        w.f64(h.loss_power);
+        w.slice(&h.surface);
         w.slice(self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
         let a = self.audit(p);
         for v in [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed, a.initial_thermal, a.thermal]
@@ -424,12 +350,13 @@ impl Thermal {
         &mut self,
         r: &mut crate::checkpoint::Reader,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        r.slice_into(&mut self.rate, "thermal rate")?;
-        r.slice_into(&mut self.cond_rate, "conduction rate")?;
-        r.slice_into(&mut self.loss_rate, "surface-loss rate")?;
-        self.loss_power = r.f64()?;
-        self.surface.resize(self.rate.len(), false);
-        r.slice_into(&mut self.surface, "surface flags")?;
+        let h = &mut self.heat;
+        r.slice_into(&mut h.rate, "thermal rate")?;
+        r.slice_into(&mut h.cond_rate, "conduction rate")?;
+        r.slice_into(&mut h.loss_rate, "surface-loss rate")?;
+        h.loss_power = r.f64()?;
+        h.surface.resize(h.rate.len(), false);
+        r.slice_into(&mut h.surface, "surface flags")?;
         let mut empty = Vec::new();
         let tool_temp = self.tool.as_mut().map_or(&mut empty, |t| &mut t.temp);
         r.slice_into(tool_temp, "tool temperature")?;
@@ -467,13 +394,13 @@ impl Thermal {
     /// dT/dt of the workpiece's particles at the half step [K s⁻¹]: the corrector of the
     /// solid applies T += Δt dT/dt in its own loop.
     pub(crate) fn work_rates(&self) -> &[f64] {
-        &self.rate[..self.n_work]
+        &self.heat.rate[..self.n_work]
     }
 
     /// The tool's corrector, after the workpiece's temperatures were corrected.
     pub(crate) fn finish_correct(&mut self, dt: f64) {
         if let Some(t) = self.tool.as_mut() {
-            let rate = &self.rate[self.n_work..];
+            let rate = &self.heat.rate[self.n_work..];
             let grain = self.par.min_len(4096);
             t.temp.par_iter_mut().zip(rate).with_min_len(grain).for_each(|(tt, r)| *tt += dt * r);
         }

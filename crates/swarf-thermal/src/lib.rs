@@ -9,13 +9,16 @@
 //!   ([`Convection`], [`Radiation`], [`SurfaceSum`], [`Dirichlet`]);
 //! - heat sources ([`plastic_heat`], [`frictional_heat`]);
 //! - [`Conduction`]: the conduction rate of a particle set, for either model;
-//! - [`HeatSolver`]: a standalone explicit integrator for conduction on a fixed cloud (the
-//!   verification problems); the solid solver couples [`Conduction`] into its own step.
+//! - [`HeatStep`]: the heat step over one or more bodies (prediction, conduction, open
+//!   surfaces, Dirichlet layers, sources, the held power), which the cut couples to the
+//!   solid's step;
+//! - [`HeatSolver`]: [`HeatStep`] driven on a fixed cloud, for the verification problems.
 
 mod boundary;
 mod conduction;
 mod solver;
 mod sources;
+mod step;
 
 pub use boundary::{
     Convection, Dirichlet, Radiation, STEFAN_BOLTZMANN, SurfaceFlux, SurfaceLaw, SurfaceSum, add_surface_loss,
@@ -24,3 +27,4 @@ pub use boundary::{
 pub use conduction::{Conduction, ThermalModel, thermal_step_limit};
 pub use solver::{HeatAudit, HeatSolver};
 pub use sources::{frictional_heat, plastic_heat};
+pub use step::HeatStep;

@@ -1,11 +1,12 @@
-//! A standalone explicit integrator of the heat equation on a fixed particle cloud, for the
-//! verification problems: the same conduction, boundary conditions and time scheme as the
-//! coupled solver (a midpoint rule: rates at the half step predicted with the last rates).
+//! The heat equation on a fixed particle cloud, for the verification problems: the
+//! production [`HeatStep`] (the conduction, boundary conditions and midpoint rule the cut
+//! runs) driven every step, with the geometry of the fixed cloud formed once.
 
 use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, Vector};
 
-use crate::boundary::{Dirichlet, SurfaceFlux, add_surface_loss};
+use crate::boundary::SurfaceLaw;
 use crate::conduction::{Conduction, ThermalModel, thermal_step_limit};
+use crate::step::HeatStep;
 
 /// Cumulative heat flows since t = 0 [J per metre of depth in 2D].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -34,7 +35,8 @@ impl HeatAudit {
     }
 }
 
-/// Heat conduction on a fixed cloud of one material.
+/// Heat conduction on a fixed cloud: the [`HeatStep`] the cut runs, driven every step with
+/// its geometry formed once.
 pub struct HeatSolver<const D: usize> {
     /// Temperatures \[K\].
     pub t: Vec<f64>,
@@ -42,35 +44,31 @@ pub struct HeatSolver<const D: usize> {
     pub time: f64,
     /// Time step \[s\].
     pub dt: f64,
-    /// Which Laplacian.
-    pub model: ThermalModel,
-    /// Particles held by the Dirichlet condition.
-    pub fixed: Vec<bool>,
     /// The heat flows so far.
     pub audit: HeatAudit,
     /// Volumetric source per particle [W m⁻³].
     pub source: Vec<f64>,
+    /// How the loops over particles run.
+    pub par: Par,
+    step: HeatStep<D>,
     x: Vec<Vector<D>>,
     vol: Vec<f64>,
-    k: Vec<f64>,
     rho_cp: Vec<f64>,
     heat_capacity: Vec<f64>,
-    area: Vec<f64>,
-    open: Vec<bool>,
-    /// True once some particle is held (Dirichlet).
-    has_dirichlet: bool,
-    flux: Option<Box<dyn SurfaceFlux>>,
     nl: NeighbourList<D>,
-    cond: Conduction<D>,
-    rate: Vec<f64>,
-    t_half: Vec<f64>,
-    work: Vec<f64>,
+    /// The pairs between bodies: none, one body.
+    no_pairs: NeighbourList<D>,
+    /// The geometry (λ, corrections) must be formed at the next refresh.
+    stale: bool,
+    /// The rates of the start have been evaluated.
+    started: bool,
 }
 
 impl<const D: usize> HeatSolver<D> {
     /// A cloud at positions `x` with spacing `dx` (volumes Δx^d, h = 1.5 Δx), conductivity
     /// `k`, volumetric heat capacity `rho_cp`, initial temperature `t0`, and the Laplacian
-    /// of `model`. Surface particles (λ < 0.75) not held by a Dirichlet condition are open.
+    /// of `model`, λ_s = 0.75, insulated. Surface particles (λ < λ_s) not held by a
+    /// Dirichlet condition are open.
     pub fn new(x: Vec<Vector<D>>, dx: f64, k: f64, rho_cp: f64, t0: Vec<f64>, model: ThermalModel) -> Self {
         let n = x.len();
         let vol = vec![dx.powi(D as i32); n];
@@ -78,35 +76,30 @@ impl<const D: usize> HeatSolver<D> {
         let mut search = NeighbourSearch::new(kernel.support_radius(), 0.0);
         let mut nl = NeighbourList::new();
         search.update(&x, &kernel, Par::Rayon, &mut nl);
-        let mut cond = Conduction::new(0.75);
-        cond.update_geometry(&vol, &nl, model == ThermalModel::Enhanced, Par::Rayon);
         let kv = vec![k; n];
         let rc = vec![rho_cp; n];
         let dt = thermal_step_limit(&rc, &kv, kernel.h());
         let heat_capacity: Vec<f64> = vol.iter().map(|v| v * rho_cp).collect();
+        let area = vec![dx.powi(D as i32 - 1); n];
+        let step = HeatStep::new(model, Vec::new(), 0.75, kv, vec![false; n], area, &t0);
         let mut s = Self {
             time: 0.0,
             dt,
-            model,
-            fixed: vec![false; n],
             audit: HeatAudit::default(),
             source: vec![0.0; n],
-            open: cond.surface().to_vec(),
-            area: vec![dx.powi(D as i32 - 1); n],
+            par: Par::Rayon,
+            step,
+            no_pairs: NeighbourList::empty(&x),
             x,
             vol,
-            k: kv,
             rho_cp: rc,
             heat_capacity,
-            has_dirichlet: false,
-            flux: None,
             nl,
-            cond,
-            rate: vec![0.0; n],
-            t_half: t0.clone(),
-            work: vec![0.0; n],
+            stale: true,
+            started: false,
             t: t0,
         };
+        s.refresh_open();
         s.audit.initial_thermal = s.thermal_energy();
         s.audit.thermal = s.audit.initial_thermal;
         s
@@ -122,13 +115,11 @@ impl<const D: usize> HeatSolver<D> {
     pub fn with_dirichlet_values(mut self, fixed: Vec<bool>, values: Vec<f64>) -> Self {
         for i in 0..fixed.len() {
             if fixed[i] {
-                self.open[i] = false;
                 self.t[i] = values[i];
             }
         }
-        self.cond.set_held(&fixed);
-        self.has_dirichlet = fixed.iter().any(|&f| f);
-        self.fixed = fixed;
+        self.step.set_held(&fixed);
+        self.refresh_open();
         self.audit.initial_thermal = self.thermal_energy();
         self.audit.thermal = self.audit.initial_thermal;
         self
@@ -142,93 +133,90 @@ impl<const D: usize> HeatSolver<D> {
         let h = 1.5 * self.vol[0].powf(1.0 / D as f64);
         self.dt = thermal_step_limit(&rho_cp, &k, h);
         self.heat_capacity = self.vol.iter().zip(&rho_cp).map(|(v, c)| v * c).collect();
-        self.k = k;
+        self.step.set_conductivity(&k);
         self.rho_cp = rho_cp;
         self.audit.initial_thermal = self.thermal_energy();
         self.audit.thermal = self.audit.initial_thermal;
         self
     }
 
-    /// Open surface particles lose heat by `flux`.
-    pub fn with_surface_flux(mut self, flux: impl SurfaceFlux + 'static) -> Self {
-        self.flux = Some(Box::new(flux));
+    /// Open surface particles lose heat by the sum of `laws`.
+    pub fn with_surfaces(mut self, laws: Vec<SurfaceLaw>) -> Self {
+        self.step.surfaces = laws;
         self
     }
 
     /// Uses FMFS at every well-conditioned particle, surface included (λ_s = 0): the
     /// unstable variant the enhanced model exists to avoid; for the verification only.
     pub fn fmfs_everywhere(&mut self) {
-        self.model = ThermalModel::Enhanced;
-        self.cond.lambda_s = 0.0;
-        self.cond.update_geometry(&self.vol, &self.nl, true, Par::Rayon);
+        self.step.model = ThermalModel::Enhanced;
+        self.step.conduction_mut().lambda_s = 0.0;
+        self.stale = true;
+        self.refresh_open();
     }
 
+    /// Which Laplacian.
+    pub fn model(&self) -> ThermalModel {
+        self.step.model
+    }
     /// Positions.
     pub fn x(&self) -> &[Vector<D>] {
         &self.x
     }
+    /// The particles held by the Dirichlet condition.
+    pub fn fixed(&self) -> &[bool] {
+        self.step.held()
+    }
     /// The conduction work arrays (λ, surface flags).
     pub fn conduction(&self) -> &Conduction<D> {
-        &self.cond
+        self.step.conduction()
     }
     /// Open surface particles.
     pub fn open(&self) -> &[bool] {
-        &self.open
+        self.step.open()
     }
     /// Σ m c_p T [J m⁻¹ in 2D].
     pub fn thermal_energy(&self) -> f64 {
         self.t.iter().zip(&self.heat_capacity).map(|(t, c)| t * c).sum()
     }
 
-    /// dT/dt at temperatures `t` into `self.work`; returns (surface power, source power,
-    /// power taken by the Dirichlet particles).
-    fn rates_at(&mut self, use_half: bool) -> (f64, f64, f64) {
-        let t = if use_half { &self.t_half } else { &self.t };
-        self.cond.div_k_grad(self.model, t, &self.k, &self.vol, &self.nl, Par::Rayon, &mut self.work);
-        // The heat a Dirichlet layer takes is what conduction carries out of the free
-        // particles: −Σ_free V ∇·(k∇T) (conduction among free particles conserves heat).
-        let mut held = 0.0;
-        if self.has_dirichlet {
-            for i in 0..self.work.len() {
-                if !self.fixed[i] {
-                    held -= self.vol[i] * self.work[i];
-                }
-            }
-        }
-        let mut source = 0.0;
-        for i in 0..self.work.len() {
-            self.work[i] = (self.work[i] + self.source[i]) / self.rho_cp[i];
-            source += self.source[i] * self.vol[i];
-            // Heat generated inside a held particle leaves through the Dirichlet layer.
-            if self.fixed[i] {
-                held += self.source[i] * self.vol[i];
-            }
-        }
-        let mut loss = 0.0;
-        if let Some(f) = &self.flux {
-            loss = add_surface_loss(f.as_ref(), &self.open, &self.area, &self.vol, &self.rho_cp, t, &mut self.work);
-        }
-        // The held particles keep their temperature: their rate is zero.
-        Dirichlet::hold_rate(&self.fixed, &mut self.work);
-        (loss, source, held)
+    /// Forms the geometry and the open flags at the current temperatures.
+    fn refresh_open(&mut self) {
+        let t = &self.t;
+        self.step.predict(|i| t[i], 0.0, self.par);
+        self.refresh();
     }
 
-    /// One step: predict T at the half step with the last rates, evaluate the rates there,
-    /// advance from the start of the step, reset the Dirichlet particles.
+    fn refresh(&mut self) {
+        let geometry = std::mem::take(&mut self.stale);
+        self.step.refresh(&self.vol, &self.rho_cp, &self.nl, &self.no_pairs, geometry, |_| false, self.par);
+    }
+
+    /// dT/dt at the half-step temperatures into the step's rates; returns (surface power,
+    /// held power).
+    fn rates(&mut self) -> (f64, f64) {
+        self.refresh();
+        let (source, rho_cp, vol) = (&self.source, &self.rho_cp, &self.vol);
+        self.step.assemble(|i| (source[i], rho_cp[i], vol[i]), self.par)
+    }
+
+    /// One step: predict T at the half step with the last rates (at the first step, the
+    /// rates at the start), evaluate the rates there, advance from the start of the step.
     pub fn step(&mut self) {
         let dt = self.dt;
-        if self.time == 0.0 {
-            self.rates_at(false);
-            self.rate.copy_from_slice(&self.work);
+        if !self.started {
+            let t = &self.t;
+            self.step.predict(|i| t[i], 0.0, self.par);
+            self.rates();
+            self.started = true;
         }
+        let t = &self.t;
+        self.step.predict(|i| t[i], 0.5 * dt, self.par);
+        let (loss, held) = self.rates();
         for i in 0..self.t.len() {
-            self.t_half[i] = self.t[i] + 0.5 * dt * self.rate[i];
+            self.t[i] += dt * self.step.rate[i];
         }
-        let (loss, source, held) = self.rates_at(true);
-        self.rate.copy_from_slice(&self.work);
-        for i in 0..self.t.len() {
-            self.t[i] += dt * self.rate[i];
-        }
+        let source: f64 = self.source.iter().zip(&self.vol).map(|(q, v)| q * v).sum();
         self.audit.surface_loss += loss * dt;
         self.audit.dirichlet_removed += held * dt;
         self.audit.generated += source * dt;
