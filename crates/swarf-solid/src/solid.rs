@@ -385,6 +385,28 @@ struct Rates {
     as_power: f64,
 }
 
+/// The part of [`Rates`] a checkpoint keeps: what the next step's predictor reads.
+#[derive(Clone, Copy)]
+struct RestartRates {
+    drho: f64,
+    ds: Deviator,
+    dx: Vector2<f64>,
+    dv: Vector2<f64>,
+}
+
+impl Rates {
+    /// The restart part; every field named, so that a new one must be placed.
+    fn restart(&self) -> RestartRates {
+        let Rates { drho, ds, dx, dv, av_power: _, as_power: _ } = *self;
+        RestartRates { drho, ds, dx, dv }
+    }
+    /// Sets the restart part; the powers are formed anew by the next step.
+    fn set_restart(&mut self, k: RestartRates) {
+        let RestartRates { drho, ds, dx, dv } = k;
+        (self.drho, self.ds, self.dx, self.dv) = (drho, ds, dx, dv);
+    }
+}
+
 /// What the pair pass reads of a neighbour at the half step, in one record of 96 bytes
 /// aligned to 32, so that each of its three rows of four lies within one cache line: the
 /// terms of the momentum equation, formed by the predictor, and copies of the half-step
@@ -651,21 +673,57 @@ impl Solid {
     /// Writes the state a step needs (particles, time, step, rates of the last step,
     /// energies, thermal state) into a checkpoint.
     pub fn save_state(&self, w: &mut crate::checkpoint::Writer) {
-        w.u64(self.p.len() as u64);
-        self.p.save(w);
-        w.f64(self.time);
-        w.u64(self.step);
-        w.f64(self.dt);
+        // Every field is named, so that a field added to `Solid` does not compile until it
+        // is saved here and restored in `restore_state`, or marked as configuration (set
+        // again when the case is built) or as a work array (formed anew by each step).
+        let Solid {
+            p,
+            time,
+            step,
+            dt,
+            energy: _,
+            thermal,
+            thermal_flows,
+            conduction_every,
+            rates,
+            params: _,
+            material: _,
+            adiabatic: _,
+            body_force: _,
+            times: _,
+            kernel: _,
+            search: _,
+            nl: _,
+            nl_fresh: _,
+            keep_neighbours: _,
+            vol: _,
+            xh: _,
+            vh: _,
+            rhoh: _,
+            terms: _,
+            plastic_power: _,
+            failed: _,
+            hardening: _,
+            w_dx: _,
+        } = self;
+        w.u64(p.len() as u64);
+        p.save(w);
+        w.f64(*time);
+        w.u64(*step);
+        w.f64(*dt);
         self.energies().save_fields(w);
-        w.f64(self.thermal_flows.0);
-        w.f64(self.thermal_flows.1);
-        w.u64(self.conduction_every);
-        w.slice(&self.rates.iter().map(|k| k.drho).collect::<Vec<_>>());
-        w.slice(&self.rates.iter().map(|k| k.ds).collect::<Vec<_>>());
-        w.slice(&self.rates.iter().map(|k| k.dx).collect::<Vec<_>>());
-        w.slice(&self.rates.iter().map(|m| m.dv).collect::<Vec<_>>());
-        if let Some(th) = &self.thermal {
-            th.save_state(&self.p, w);
+        w.f64(thermal_flows.0);
+        w.f64(thermal_flows.1);
+        w.u64(*conduction_every);
+        // The rates of the last step, which the next predictor reads; the powers are
+        // the step's own.
+        let kept: Vec<RestartRates> = rates.iter().map(Rates::restart).collect();
+        w.slice(&kept.iter().map(|k| k.drho).collect::<Vec<_>>());
+        w.slice(&kept.iter().map(|k| k.ds).collect::<Vec<_>>());
+        w.slice(&kept.iter().map(|k| k.dx).collect::<Vec<_>>());
+        w.slice(&kept.iter().map(|k| k.dv).collect::<Vec<_>>());
+        if let Some(th) = thermal {
+            th.save_state(p, w);
         }
     }
 
@@ -699,8 +757,7 @@ impl Solid {
         r.slice_into(&mut dx, "dx")?;
         r.slice_into(&mut dv, "dv")?;
         for i in 0..n {
-            let r = &mut self.rates[i];
-            (r.drho, r.ds, r.dx, r.dv) = (drho[i], ds[i], dx[i], dv[i]);
+            self.rates[i].set_restart(RestartRates { drho: drho[i], ds: ds[i], dx: dx[i], dv: dv[i] });
         }
         if let Some(th) = self.thermal.as_mut() {
             th.restore_state(r)?;

@@ -331,13 +331,34 @@ impl Thermal {
 
     /// Writes the thermal state into a checkpoint.
     pub(crate) fn save_state(&self, p: &Particles, w: &mut crate::checkpoint::Writer) {
-        let h = &self.heat;
+        // Every field named, as in `Solid::save_state`: the heat step's restart arrays, the
+        // tool's temperatures and the audit (below) are state; the rest is configuration or
+        // is formed anew at each refresh.
+        let Thermal {
+            setup: _,
+            audit: _,
+            tool,
+            conductivity: _,
+            specific_heat: _,
+            heat: h,
+            dx: _,
+            n_work: _,
+            rho_cp: _,
+            vol: _,
+            tool_x: _,
+            search: _,
+            tool_search: _,
+            kernel: _,
+            nl_cross: _,
+            par: _,
+        } = self;
         w.slice(&h.rate);
         w.slice(&h.cond_rate);
         w.slice(&h.loss_rate);
         w.f64(h.loss_power);
         w.slice(&h.surface);
-        w.slice(self.tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
+        w.slice(tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
+        // The flows so far, with Σ m c_p T of the current state.
         let a = self.audit(p);
         for v in [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed, a.initial_thermal, a.thermal]
         {
