@@ -234,7 +234,22 @@ impl Contact {
         }
     }
 
-    /// The law's parameters present, each allowed, and none of another law's.
+    /// Parameters given that belong to other laws than `law`, each with why.
+    fn unused(&self) -> Vec<String> {
+        let law = self.law.as_str();
+        let needs = self.law.parameters();
+        LAW_PARAMETERS
+            .iter()
+            .filter(|key| !needs.contains(key) && self.parameter(key).is_some())
+            .map(|key| {
+                let owners: Vec<&str> =
+                    LawName::ALL.iter().filter(|l| l.parameters().contains(key)).map(|l| l.as_str()).collect();
+                format!("contact.{key} (a parameter of \"{}\", not of contact.law = \"{law}\")", owners.join("\", \""))
+            })
+            .collect()
+    }
+
+    /// The law's parameters present and each allowed.
     fn check(&self) -> Result<(), String> {
         let law = self.law.as_str();
         let needs = self.law.parameters();
@@ -247,14 +262,8 @@ impl Contact {
                         unit(&format!("contact.{key}")).map(|u| format!(" [{u}]")).unwrap_or_default(),
                     ));
                 }
-                (false, Some(v)) => {
-                    let owners: Vec<&str> =
-                        LawName::ALL.iter().filter(|l| l.parameters().contains(&key)).map(|l| l.as_str()).collect();
-                    return Err(format!(
-                        "contact.{key} = {v}: not a parameter of contact.law = \"{law}\" (it belongs to \"{}\")",
-                        owners.join("\", \"")
-                    ));
-                }
+                // Another law's parameter: checked below like every value, and reported
+                // as not used when the run starts (`Case::unused_keys`).
                 _ => {}
             }
         }
@@ -456,6 +465,7 @@ impl Case {
                 }
             }
         }
+        out.extend(self.contact.unused());
         out
     }
 
@@ -894,8 +904,13 @@ mod tests {
         let err = |sets: &[&str]| parse(sets).unwrap_err().to_string();
         let e = err(&["contact.law=coulomb_shear_cap"]);
         assert!(e.starts_with("--set: contact.law = \"coulomb_shear_cap\" needs contact.shear_factor"), "{e}");
-        let e = err(&["contact.shear_factor=0.5"]);
-        assert!(e.contains("contact.shear_factor = 0.5: not a parameter of contact.law = \"coulomb\""), "{e}");
+        let other = parse(&["contact.shear_factor=0.5"]).unwrap();
+        assert_eq!(
+            other.unused_keys(),
+            ["contact.shear_factor (a parameter of \"coulomb_shear_cap\", not of contact.law = \"coulomb\")"]
+        );
+        let e = err(&["contact.shear_factor=1.5"]);
+        assert!(e.contains("contact.shear_factor = 1.5 [–]: must be in (0, 1]"), "{e}");
         let e = err(&["contact.law=sticky"]);
         assert!(e.contains("contact.law = \"sticky\": must be one of \"coulomb\""), "{e}");
         let e = err(&["contact.law=coulomb_shear_cap", "contact.shear_factor=1.5"]);
