@@ -94,6 +94,8 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         "rake_friction_bound_n_per_mm",
         "sticking_length_mm",
         "friction_law",
+        "fmfs_share_chip",
+        "fmfs_share_workpiece",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
@@ -103,6 +105,12 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 5000, "{f}: {} bytes", bytes.len());
     }
     assert!(summary["energy_imbalance_rel"].as_f64().unwrap().abs() < 0.02);
+    // A share (this block, six particles high, lies within the Brookshaw band of its
+    // surfaces, so FMFS is used nowhere in it).
+    let share = summary["fmfs_share_workpiece"].as_f64().expect("a share");
+    assert!((0.0..=1.0).contains(&share), "FMFS share of the workpiece {share}");
+    let frame = std::fs::read_to_string(out.join("cut_000001.vtu")).unwrap();
+    assert!(frame.contains("Name=\"laplacian_operator\""), "frames carry the operator field");
     // The mechanical books: exactly the eight lines, which with the residual make up the
     // tool's work.
     let parts = summary["mechanical_parts_j_per_m"].as_object().expect("an object");
@@ -215,7 +223,8 @@ fn a_bad_friction_law_or_parameter_exits_2_naming_the_key() {
         (&["contact.law=sticky"][..], "contact.law"),
         (&["contact.law=coulomb_shear_cap"][..], "contact.shear_factor"),
         (&["contact.law=coulomb_shear_cap", "contact.shear_factor=0"][..], "contact.shear_factor"),
-        (&["contact.temperature_exponent=2"][..], "contact.temperature_exponent"),
+        // Another law's parameter is only reported as not used, but checked like every value.
+        (&["contact.temperature_exponent=0"][..], "contact.temperature_exponent"),
     ] {
         let mut cmd = Command::new(swarf_binary());
         cmd.args(["run", "--out", "/nonexistent/never"]);

@@ -246,6 +246,12 @@ impl Thermal {
         &self.heat.surface
     }
 
+    /// True where the last conduction evaluation used FMFS at particle `i` (workpiece then
+    /// tool); false everywhere under the reference model.
+    pub fn uses_fmfs(&self, i: usize) -> bool {
+        self.heat.conduction().uses_fmfs(i)
+    }
+
     /// λ of the last step.
     pub fn lambda(&self) -> &[f64] {
         self.heat.conduction().lambda()

@@ -73,6 +73,12 @@ pub struct Summary {
     /// lower end, measured along the face \[mm\]. A chip that curls away from the face has
     /// contact_length_mm well below this.
     pub chip_height_mm: f64,
+    /// The share of the chip's particles (workpiece particles above the uncut surface,
+    /// y > H + Δx/2) whose Laplacian is FMFS, mean over the force samples of the steady
+    /// window [–]; null without chip particles. Zero under the reference model.
+    pub fmfs_share_chip: Option<f64>,
+    /// The share of all workpiece particles under FMFS, as `fmfs_share_chip` [–].
+    pub fmfs_share_workpiece: Option<f64>,
     /// Largest temperature \[K\].
     pub max_temperature_k: f64,
     /// Largest plastic strain [–].
@@ -263,6 +269,7 @@ fn frame(series: &mut VtuSeries, solid: &Solid, contact: &ToolContact) -> std::i
     vel.extend(std::iter::repeat_n([contact.velocity.x, contact.velocity.y], nt));
     let mut surface: Vec<i32> = th.surface().iter().map(|&s| s as i32).collect();
     surface.resize(x.len(), 0);
+    let operator: Vec<i32> = (0..x.len()).map(|i| i32::from(th.uses_fmfs(i))).collect();
     let body: Vec<i32> = (0..x.len()).map(|i| (i >= p.len()) as i32).collect();
     series.write(
         solid.time,
@@ -273,6 +280,7 @@ fn frame(series: &mut VtuSeries, solid: &Solid, contact: &ToolContact) -> std::i
             Field::Scalar("von_mises", &vm),
             Field::Vector("velocity", &vel),
             Field::Int("surface", &surface),
+            Field::Int("laplacian_operator", &operator),
             Field::Int("body", &body),
         ],
     )
@@ -338,6 +346,25 @@ pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> Pro
         contact_length,
         chip_height,
     }
+}
+
+/// The shares of the chip's particles and of all workpiece particles whose Laplacian is
+/// FMFS at the last conduction evaluation: [chip, workpiece], NaN where a set is empty. The
+/// chip: workpiece particles above the uncut surface (y > H + Δx/2).
+pub fn fmfs_shares(case: &Case, solid: &Solid) -> [f64; 2] {
+    let Some(th) = solid.thermal.as_ref() else { return [f64::NAN; 2] };
+    let top = case.workpiece.height + 0.5 * case.dx();
+    let (mut chip, mut chip_fmfs, mut fmfs) = (0usize, 0usize, 0usize);
+    for i in 0..solid.p.len() {
+        let used = th.uses_fmfs(i);
+        fmfs += usize::from(used);
+        if solid.p.x[i].y > top {
+            chip += 1;
+            chip_fmfs += usize::from(used);
+        }
+    }
+    let share = |k: usize, n: usize| if n == 0 { f64::NAN } else { k as f64 / n as f64 };
+    [share(chip_fmfs, chip), share(fmfs, solid.p.len())]
 }
 
 /// How a run is driven, beyond its case.
@@ -437,6 +464,9 @@ struct Driver {
     /// Their squares.
     probe_sq: [f64; 2],
     probe_n: [u64; 2],
+    /// Sums of the FMFS shares (chip, workpiece) over the steady samples, and their counts.
+    fmfs_sum: [f64; 2],
+    fmfs_n: [u64; 2],
     /// Steady-window sums of [`contact_stats`].
     stats_sum: [f64; 8],
     /// The rake-face profile since the last frame, and over the steady window.
@@ -763,6 +793,12 @@ fn drive_in_pool(
                         d.probe_n[k] += 1;
                     }
                 }
+                for (k, share) in fmfs_shares(case, &solid).into_iter().enumerate() {
+                    if share.is_finite() {
+                        d.fmfs_sum[k] += share;
+                        d.fmfs_n[k] += 1;
+                    }
+                }
             }
             progress(&solid, solid.time / t_end);
             if opts.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every) {
@@ -821,6 +857,8 @@ fn drive_in_pool(
         chip_thickness_mm: probe.chip_thickness * 1e3,
         contact_length_mm: probe.contact_length * 1e3,
         chip_height_mm: probe.chip_height * 1e3,
+        fmfs_share_chip: (d.fmfs_n[0] > 0).then(|| d.fmfs_sum[0] / d.fmfs_n[0] as f64),
+        fmfs_share_workpiece: (d.fmfs_n[1] > 0).then(|| d.fmfs_sum[1] / d.fmfs_n[1] as f64),
         max_temperature_k: solid.p.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         max_plastic_strain: solid.p.eps_p.iter().cloned().fold(0.0, f64::max),
         energy_imbalance_rel: a.imbalance_rel(),

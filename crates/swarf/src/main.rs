@@ -404,6 +404,12 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                 s.chip_thickness_mm,
                 s.max_tool_penetration_over_dx
             );
+            let pct = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.0} %", 100.0 * v));
+            println!(
+                "Laplacian: FMFS at {} of the chip's particles and {} of the workpiece's over the steady window",
+                pct(s.fmfs_share_chip),
+                pct(s.fmfs_share_workpiece)
+            );
             let [plastic, friction, surface, held] = s.heat_j_per_m;
             println!(
                 "energy audit [J/m]: plastic {plastic:.4e} + friction {friction:.4e} in, surface {surface:.4e} + \
