@@ -96,6 +96,7 @@ impl RigidBody {
     }
 }
 
+crate::checkpointed_struct! {
 /// Cumulative heat flows since t = 0 [J per metre of depth].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ThermalAudit {
@@ -111,6 +112,7 @@ pub struct ThermalAudit {
     pub initial_thermal: f64,
     /// Σ m c_p T now.
     pub thermal: f64,
+}
 }
 
 impl ThermalAudit {
@@ -365,11 +367,7 @@ impl Thermal {
         w.slice(&h.surface);
         w.slice(tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
         // The flows so far, with Σ m c_p T of the current state.
-        let a = self.audit(p);
-        for v in [a.plastic_heat, a.frictional_heat, a.surface_loss, a.dirichlet_removed, a.initial_thermal, a.thermal]
-        {
-            w.f64(v);
-        }
+        self.audit(p).save_fields(w);
     }
 
     /// Restores what [`save_state`](Self::save_state) wrote.
@@ -387,17 +385,7 @@ impl Thermal {
         let mut empty = Vec::new();
         let tool_temp = self.tool.as_mut().map_or(&mut empty, |t| &mut t.temp);
         r.slice_into(tool_temp, "tool temperature")?;
-        let a = &mut self.audit;
-        for v in [
-            &mut a.plastic_heat,
-            &mut a.frictional_heat,
-            &mut a.surface_loss,
-            &mut a.dirichlet_removed,
-            &mut a.initial_thermal,
-            &mut a.thermal,
-        ] {
-            *v = r.f64()?;
-        }
+        self.audit.load_fields(r)?;
         Ok(())
     }
 
