@@ -131,8 +131,9 @@ impl ThermalAudit {
 
 /// The thermal state and work arrays of one body coupled to the solid solver.
 pub struct Thermal {
-    /// Boundary treatment and constants.
-    pub setup: ThermalSetup,
+    /// Boundary treatment and constants, as built (the heat step holds the model and the
+    /// surface laws from it).
+    setup: ThermalSetup,
     /// Heat flows so far (the thermal energy is formed on demand by [`audit`](Self::audit)).
     audit: ThermalAudit,
     /// The tool, if one conducts heat with the workpiece.
@@ -246,6 +247,11 @@ impl Thermal {
     /// The surface flags of the last conduction evaluation (λ < λ_s), workpiece then tool.
     pub fn surface(&self) -> &[bool] {
         &self.heat.surface
+    }
+
+    /// The setup it was built with.
+    pub fn setup(&self) -> &ThermalSetup {
+        &self.setup
     }
 
     /// True where the last conduction evaluation used FMFS at particle `i` (workpiece then
