@@ -203,14 +203,12 @@ impl Thermal {
     /// overlap. Its particles have volume Δx² and the spacing of the workpiece.
     pub fn with_tool(mut self, p: &Particles, mut tool: RigidBody, skin: f64) -> Self {
         let nt = tool.x0.len();
-        if self.setup.dirichlet_clamped {
-            for k in 0..nt {
-                if tool.held[k] {
-                    tool.temp[k] = self.setup.ambient;
-                }
+        let held: Vec<bool> = tool.held.iter().map(|&h| h && self.setup.dirichlet_clamped).collect();
+        for k in 0..nt {
+            if held[k] {
+                tool.temp[k] = self.setup.ambient;
             }
         }
-        let held: Vec<bool> = tool.held.iter().map(|&h| h && self.setup.dirichlet_clamped).collect();
         self.heat.push_body(&vec![tool.conductivity; nt], &held, &vec![self.dx; nt], &tool.temp);
         self.rho_cp.extend(std::iter::repeat_n(tool.density * tool.specific_heat, nt));
         self.vol.extend(std::iter::repeat_n(self.dx * self.dx, nt));

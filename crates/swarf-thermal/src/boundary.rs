@@ -43,17 +43,6 @@ impl SurfaceFlux for Radiation {
     }
 }
 
-/// The sum of two surface fluxes (convection + radiation in the enhanced model).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceSum<A, B>(pub A, pub B);
-
-impl<A: SurfaceFlux, B: SurfaceFlux> SurfaceFlux for SurfaceSum<A, B> {
-    #[inline]
-    fn flux(&self, t: f64) -> f64 {
-        self.0.flux(t) + self.1.flux(t)
-    }
-}
-
 /// One law of heat loss at an open surface, as a value: a body's boundary conditions are
 /// a list of these, and the list's flux is the sum of its laws' in list order.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,50 +103,18 @@ pub fn add_surface_loss(
     total
 }
 
-/// A prescribed temperature on flagged particles: their rate is zeroed and their
-/// temperature reset; the heat this removes is counted.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Dirichlet {
-    /// The held temperature \[K\].
-    pub value: f64,
-}
-
-impl Dirichlet {
-    /// Sets `rate[i]` = 0 for the flagged particles (whatever the held value).
-    pub fn hold_rate(fixed: &[bool], rate: &mut [f64]) {
-        for (r, &f) in rate.iter_mut().zip(fixed) {
-            if f {
-                *r = 0.0;
-            }
-        }
-    }
-
-    /// Resets the flagged particles to the held value; returns the heat removed,
-    /// Σ m c_p (T_i − value) [J m⁻¹], with `heat_capacity[i]` = m_i c_p,i.
-    pub fn reset(&self, fixed: &[bool], heat_capacity: &[f64], t: &mut [f64]) -> f64 {
-        let mut removed = 0.0;
-        for i in 0..t.len() {
-            if fixed[i] {
-                removed += heat_capacity[i] * (t[i] - self.value);
-                t[i] = self.value;
-            }
-        }
-        removed
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A list of laws gives the sum of its laws, in the bits of [`SurfaceSum`].
+    /// A list of laws gives the sum of its laws, in list order.
     #[test]
     fn a_list_of_laws_sums_them() {
         let c = Convection { h: 50.0, ambient: 300.0 };
         let r = Radiation { emissivity: 0.3, sigma: STEFAN_BOLTZMANN, ambient: 300.0 };
         let list = [SurfaceLaw::Convection(c), SurfaceLaw::Radiation(r)];
         for t in [250.0, 300.0, 812.5, 1600.0] {
-            assert_eq!(list[..].flux(t).to_bits(), SurfaceSum(c, r).flux(t).to_bits());
+            assert_eq!(list[..].flux(t).to_bits(), (c.flux(t) + r.flux(t)).to_bits());
             assert_eq!(list[..1].flux(t), c.flux(t));
         }
         assert_eq!(list[..0].flux(900.0), 0.0);
@@ -172,15 +129,11 @@ mod tests {
         let r = Radiation { emissivity: 0.3, sigma: STEFAN_BOLTZMANN, ambient: 300.0 };
         assert_eq!(c.flux(400.0), 5000.0);
         assert!((r.flux(1000.0) - 0.3 * 5.67e-8 * (1e12 - 8.1e9)).abs() < 1e-6);
-        assert_eq!(SurfaceSum(c, r).flux(300.0), 0.0);
+        assert_eq!(c.flux(300.0) + r.flux(300.0), 0.0);
         let mut rate = vec![0.0; 3];
         let lost =
             add_surface_loss(&c, &[true, false, true], &[1e-3; 3], &[1e-6; 3], &[2.0; 3], &[400.0; 3], &mut rate);
         assert_eq!(lost, 10.0);
         assert_eq!(rate, vec![-5000.0 * 1e-3 / 2e-6, 0.0, -5000.0 * 1e-3 / 2e-6]);
-        let d = Dirichlet { value: 300.0 };
-        let mut t = vec![310.0, 320.0];
-        assert_eq!(d.reset(&[true, false], &[2.0, 2.0], &mut t), 20.0);
-        assert_eq!(t, vec![300.0, 320.0]);
     }
 }

@@ -5,8 +5,10 @@
 //! - [`ThermalModel`]: the reference model (Brookshaw everywhere, open surfaces insulated)
 //!   and the enhanced model (FMFS at interior particles, λ ≥ λ_s; Brookshaw at surface
 //!   particles; convection and radiation from open surface particles);
-//! - boundary conditions as distinct types that add into the same dT/dt array
-//!   ([`Convection`], [`Radiation`], [`SurfaceSum`], [`Dirichlet`]);
+//! - open-surface losses as distinct types that add into the same dT/dt array
+//!   ([`Convection`], [`Radiation`]), and [`SurfaceLaw`], one of them as a value: a list of
+//!   these is an open surface's condition; Dirichlet layers are the held particles of
+//!   [`HeatStep`];
 //! - heat sources ([`plastic_heat`], [`frictional_heat`]);
 //! - [`Conduction`]: the conduction rate of a particle set, for either model;
 //! - [`HeatStep`]: the heat step over one or more bodies (prediction, conduction, open
@@ -21,8 +23,7 @@ mod sources;
 mod step;
 
 pub use boundary::{
-    Convection, Dirichlet, Radiation, STEFAN_BOLTZMANN, SurfaceFlux, SurfaceLaw, SurfaceSum, add_surface_loss,
-    surface_area_2d,
+    Convection, Radiation, STEFAN_BOLTZMANN, SurfaceFlux, SurfaceLaw, add_surface_loss, surface_area_2d,
 };
 pub use conduction::{Conduction, ThermalModel, thermal_step_limit};
 pub use solver::{HeatAudit, HeatSolver};
