@@ -36,6 +36,8 @@ pub const SUITES: &[Suite] = &[
     ("laplacian_quadratic_3d", operators::laplacian_quadratic_3d),
     ("gradient_linear_2d", operators::gradient_linear_2d),
     ("laplacian_convergence_2d", operators::laplacian_convergence_2d),
+    ("surface_detection", operators::surface_detection),
+    ("laplacian_on_a_chip", operators::laplacian_on_a_chip),
     ("jaumann_simple_shear", solid::jaumann_simple_shear),
     ("jc_adiabatic_material_point", solid::jc_adiabatic_material_point),
     ("elastic_wave_2d", solid::elastic_wave_2d),

@@ -211,3 +211,149 @@ pub fn laplacian_convergence_2d(opts: &Options, r: &mut Report) {
         }
     }
 }
+
+/// Counts over seeds of a perturbed cube: interior particles flagged (those whose lattice
+/// site lies at least h = 1.5 Δx inside the boundary), outer-layer particles missed, and
+/// second-layer particles flagged; `refined` selects the scan-region test.
+fn surface_counts<const D: usize>(n: usize, jitter: f64, seeds: &[u64], refined: bool) -> [usize; 3] {
+    let mut counts = [0; 3];
+    for &seed in seeds {
+        let c = Cloud::<D>::square(n, jitter, seed);
+        let lambda = c.lambda(Par::Rayon);
+        let mut flags: Vec<bool> = lambda.iter().map(|&l| l < 0.75).collect();
+        if refined {
+            let h = 1.5 * c.dx;
+            swarf_ops::surface_refined(&c.rl, &lambda, 0.75, &c.vol, &c.nl, h, Par::Rayon, &mut flags);
+        }
+        for (k, &flag) in flags.iter().enumerate() {
+            // The lattice site's layer: its index distance to the nearest face.
+            let mut rest = k;
+            let mut layer = usize::MAX;
+            for _ in 0..D {
+                let ix = rest % n;
+                rest /= n;
+                layer = layer.min(ix.min(n - 1 - ix));
+            }
+            match layer {
+                0 => counts[1] += usize::from(!flag),
+                1 => counts[2] += usize::from(flag),
+                _ => counts[0] += usize::from(flag),
+            }
+        }
+    }
+    counts
+}
+
+/// Surface detection on squares (2D, 25²) and cubes (3D, 13³) with every particle moved
+/// by up to ±25 % Δx, five seeds: the scan-region test of `docs/model.md` flags exactly the
+/// outer layer; λ < 0.75 alone is reported beside it.
+pub fn surface_detection(_: &Options, r: &mut Report) {
+    let case = "surface_detection";
+    let seeds = [SEED, SEED + 1, SEED + 2, SEED + 3, SEED + 4];
+    for (d, n) in [(2usize, 25usize), (3, 13)] {
+        for refined in [true, false] {
+            let [inner, missed, second] = if d == 2 {
+                surface_counts::<2>(n, 0.25, &seeds, refined)
+            } else {
+                surface_counts::<3>(n, 0.25, &seeds, refined)
+            };
+            let tag = if refined { String::new() } else { "lambda_only_".to_string() };
+            let (inner, missed, second) = (inner as f64, missed as f64, second as f64);
+            if refined {
+                r.below(case, &format!("misflagged_interior_{d}d"), inner, 0.5);
+                r.below(case, &format!("missed_surface_{d}d"), missed, 0.5);
+            } else {
+                r.num(case, &format!("{tag}misflagged_interior_{d}d"), inner);
+                r.num(case, &format!("{tag}missed_surface_{d}d"), missed);
+            }
+            r.num(case, &format!("{tag}flagged_second_layer_{d}d"), second);
+        }
+    }
+}
+
+/// The workpiece particles of a frame of a real cut, cropped to the chip and what lies
+/// within 10 Δx of it (`tests/data/README.md`): the 21-particle main case (Δx = 15 µm,
+/// uncut surface at H = 0.3 mm) after 0.5 mm of cut.
+const CHIP_FRAME: &str = include_str!("../data/chip_21.vtu");
+const CHIP_DX: f64 = 0.3e-3 / 20.0;
+const CHIP_H: f64 = 0.3e-3;
+
+/// RMS and largest absolute value of `e` over the particles `keep`.
+fn rms_max(e: &[f64], keep: &[usize]) -> (f64, f64) {
+    let s: f64 = keep.iter().map(|&i| e[i] * e[i]).sum();
+    ((s / keep.len().max(1) as f64).sqrt(), keep.iter().map(|&i| e[i].abs()).fold(0.0, f64::max))
+}
+
+/// Both Laplacians on the particles of a real chip (`CHIP_FRAME`), applied to a quadratic
+/// (exact for FMFS) and to a sine product, over the chip's interior and its surface (the
+/// production surface test). Three operators: Brookshaw (the reference model), FMFS alone,
+/// and the enhanced model as the cut evaluates it (FMFS inside its Brookshaw band, the
+/// seam correction). Errors are relative to the size of the exact Laplacian.
+pub fn laplacian_on_a_chip(_: &Options, r: &mut Report) {
+    use swarf_thermal::{Conduction, ThermalModel};
+    let case = "laplacian_on_a_chip";
+    let (points, _) = swarf::vtk::read_vtu(CHIP_FRAME).expect("the committed chip frame reads");
+    let x: Vec<Vector<2>> = points.iter().map(|p| Vector::<2>::new(p[0], p[1])).collect();
+    let c = Cloud::new(x, CHIP_DX);
+    let h = 1.5 * CHIP_DX;
+    let mut cond = Conduction::<2>::new(0.75, h);
+    cond.update_geometry(&c.vol, &c.nl, true, Par::Rayon);
+    let chip: Vec<usize> = (0..c.x.len()).filter(|&i| c.x[i].y > CHIP_H + 0.5 * CHIP_DX).collect();
+    let inner: Vec<usize> = chip.iter().copied().filter(|&i| !cond.surface()[i]).collect();
+    let outer: Vec<usize> = chip.iter().copied().filter(|&i| cond.surface()[i]).collect();
+    let good: Vec<usize> = chip.iter().copied().filter(|&i| c.fm.is_well_conditioned(i)).collect();
+    r.num(case, "chip_particles", chip.len() as f64);
+    r.num(case, "chip_surface_particles", outer.len() as f64);
+    r.num(case, "chip_fmfs_well_conditioned_share", good.len() as f64 / chip.len() as f64);
+    // The fields, centred on the chip, over its thickness scale L = 0.1 mm.
+    let centre = chip.iter().map(|&i| c.x[i]).sum::<Vector<2>>() / chip.len() as f64;
+    let l = 0.1e-3;
+    let k = 2.0 * PI / (20.0 * CHIP_DX);
+    let fields: [(&str, Box<dyn Fn(&Vector<2>) -> f64>, Box<dyn Fn(&Vector<2>) -> f64>, f64); 2] = [
+        (
+            "quadratic",
+            Box::new(move |p: &Vector<2>| {
+                let (a, b) = ((p.x - centre.x) / l, (p.y - centre.y) / l);
+                a * a + 3.0 * a * b + 2.0 * b * b
+            }),
+            Box::new(move |_: &Vector<2>| 6.0 / (l * l)),
+            6.0 / (l * l),
+        ),
+        (
+            "sine",
+            Box::new(move |p: &Vector<2>| (k * p.x).sin() * (k * p.y).sin()),
+            Box::new(move |p: &Vector<2>| -2.0 * k * k * (k * p.x).sin() * (k * p.y).sin()),
+            2.0 * k * k,
+        ),
+    ];
+    let ones = vec![1.0; c.x.len()];
+    for (name, f, lap, scale) in &fields {
+        let phi = c.sample(|p| f(p));
+        let exact = c.sample(|p| lap(p));
+        let fmfs = c.fmfs(&phi, Par::Rayon);
+        let mut brookshaw = vec![0.0; c.x.len()];
+        cond.div_k_grad(ThermalModel::Reference, &phi, &ones, &c.vol, &c.nl, Par::Rayon, &mut brookshaw);
+        let mut enhanced = vec![0.0; c.x.len()];
+        cond.div_k_grad(ThermalModel::Enhanced, &phi, &ones, &c.vol, &c.nl, Par::Rayon, &mut enhanced);
+        let err = |v: &[f64]| -> Vec<f64> { (0..v.len()).map(|i| (v[i] - exact[i]) / scale).collect() };
+        let (eb, ef, ee) = (err(&brookshaw), err(&fmfs), err(&enhanced));
+        for (region, set) in [("interior", &inner), ("surface", &outer)] {
+            let (b_rms, _) = rms_max(&eb, set);
+            let (e_rms, _) = rms_max(&ee, set);
+            r.num(case, &format!("brookshaw_{name}_rms_rel_error_{region}"), b_rms);
+            r.num(case, &format!("enhanced_{name}_rms_rel_error_{region}"), e_rms);
+            let set_good: Vec<usize> = set.iter().copied().filter(|&i| c.fm.is_well_conditioned(i)).collect();
+            let (f_rms, f_max) = rms_max(&ef, &set_good);
+            if *name == "quadratic" {
+                r.below(case, &format!("fmfs_quadratic_max_rel_error_{region}"), f_max, 1e-8);
+            } else {
+                r.num(case, &format!("fmfs_{name}_rms_rel_error_{region}"), f_rms);
+                r.num(case, &format!("fmfs_{name}_max_rel_error_{region}"), f_max);
+            }
+        }
+        if *name == "quadratic" {
+            let used = chip.iter().filter(|&&i| cond.uses_fmfs(i)).count();
+            r.num(case, "enhanced_fmfs_share_chip", used as f64 / chip.len() as f64);
+        }
+    }
+}

@@ -34,31 +34,42 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// Unit square, α = 1, T0 = sin πx sin πy, T = 0 on the edges, compared at t = 0.05 with
-/// exp(−2π² t) sin πx sin πy.
+/// exp(−2π² t) sin πx sin πy; on the perturbed clouds (±25 % Δx) the error is the RMS over
+/// five seeds.
 pub fn heat_plate_dirichlet(opts: &Options, r: &mut Report) {
     let case = "heat_plate_dirichlet";
     let sides = [21usize, 41, 81];
     let t_end = 0.05;
     let mut curves = Vec::new();
-    for (model, name) in [(ThermalModel::Enhanced, "fmfs"), (ThermalModel::Reference, "brookshaw")] {
+    let mut l2_n41 = [0.0; 2];
+    for (m, (model, name)) in
+        [(ThermalModel::Enhanced, "fmfs"), (ThermalModel::Reference, "brookshaw")].into_iter().enumerate()
+    {
         for (jitter, arr) in [(0.0, "uniform"), (0.25, "perturbed")] {
             let mut errs = Vec::new();
             for &n in &sides {
-                let (x, dx, edge) = plate_cloud(n, 1.0, jitter, 7 + n as u64);
-                let t0: Vec<f64> = x.iter().map(|p| (PI * p.x).sin() * (PI * p.y).sin()).collect();
-                let mut s = HeatSolver::new(x, dx, 1.0, 1.0, t0, model).with_dirichlet(edge.clone(), 0.0);
-                s.run_until(t_end);
-                let decay = (-2.0 * PI * PI * t_end).exp();
-                let err = rms((0..s.t.len()).filter(|&i| !edge[i]).map(|i| {
-                    let p = s.x()[i];
-                    s.t[i] - decay * (PI * p.x).sin() * (PI * p.y).sin()
-                }));
+                let seeds: &[u64] = if jitter > 0.0 { &[0, 1, 2, 3, 4] } else { &[0] };
+                let mut sq = 0.0;
+                for &seed in seeds {
+                    let (x, dx, edge) = plate_cloud(n, 1.0, jitter, 7 + n as u64 + 1000 * seed);
+                    let t0: Vec<f64> = x.iter().map(|p| (PI * p.x).sin() * (PI * p.y).sin()).collect();
+                    let mut s = HeatSolver::new(x, dx, 1.0, 1.0, t0, model).with_dirichlet(edge.clone(), 0.0);
+                    s.run_until(t_end);
+                    let decay = (-2.0 * PI * PI * t_end).exp();
+                    let err = rms((0..s.t.len()).filter(|&i| !edge[i]).map(|i| {
+                        let p = s.x()[i];
+                        s.t[i] - decay * (PI * p.x).sin() * (PI * p.y).sin()
+                    }));
+                    sq += err * err;
+                }
+                let err = (sq / seeds.len() as f64).sqrt();
                 errs.push(err);
                 if n == 41 && jitter == 0.0 {
                     r.num(case, &format!("{name}_l2_interior_n41"), err);
                 }
                 if n == 41 && jitter > 0.0 {
                     r.num(case, &format!("{name}_l2_interior_perturbed_n41"), err);
+                    l2_n41[m] = err;
                 }
             }
             let dxs: Vec<f64> = sides.iter().map(|&n| 1.0 / (n - 1) as f64).collect();
@@ -66,12 +77,13 @@ pub fn heat_plate_dirichlet(opts: &Options, r: &mut Report) {
             let metric = format!("{name}_order_l2_{arr}");
             match metric.as_str() {
                 "fmfs_order_l2_uniform" => r.above(case, &metric, order, 1.8),
-                "fmfs_order_l2_perturbed" => r.above(case, &metric, order, 0.9),
+                "fmfs_order_l2_perturbed" => r.above(case, &metric, order, 1.25),
                 _ => r.num(case, &metric, order),
             }
             curves.push(Series { label: format!("{name} {arr}"), x: dxs, y: errs });
         }
     }
+    r.below(case, "fmfs_over_brookshaw_l2_perturbed_n41", l2_n41[0] / l2_n41[1], 0.5);
     if let Some(dir) = &opts.plot_dir {
         let path = dir.join("heat_plate_dirichlet.png");
         if let Err(e) = loglog(&path, "Heat plate, Dirichlet: L2 error at t = 0.05", "Δx", "L2 error", &curves) {

@@ -8,7 +8,7 @@ use swarf_thermal::{Conduction, HeatSolver, ThermalModel, thermal_step_limit};
 type V2 = Vector<2>;
 
 fn conduction(x: &[V2], dx: f64) -> (NeighbourList<2>, Vec<f64>, Conduction<2>) {
-    conduction_with(x, dx, false)
+    conduction_with(x, dx, true)
 }
 
 fn conduction_with(x: &[V2], dx: f64, refined: bool) -> (NeighbourList<2>, Vec<f64>, Conduction<2>) {
@@ -17,9 +17,9 @@ fn conduction_with(x: &[V2], dx: f64, refined: bool) -> (NeighbourList<2>, Vec<f
     let mut nl = NeighbourList::new();
     search.update(x, &kernel, Par::Rayon, &mut nl);
     let vol = vec![dx * dx; x.len()];
-    let mut c = Conduction::new(0.75);
-    if refined {
-        c.refine_with_h = Some(kernel.h());
+    let mut c = Conduction::new(0.75, kernel.h());
+    if !refined {
+        c.refine_with_h = None;
     }
     c.update_geometry(&vol, &nl, true, Par::Rayon);
     (nl, vol, c)
@@ -37,14 +37,13 @@ fn perturbed_square(n: usize, jitter: f64, seed: u64) -> (Vec<V2>, f64) {
 }
 
 #[test]
-fn surface_detection_finds_exactly_the_outer_layer_of_a_square() {
+fn the_lambda_test_alone_finds_exactly_the_outer_layer_of_a_uniform_square() {
     // Uniform only: on a perturbed square the λ test alone flags some second-layer
-    // particles (λ = 0.744 seen at ±10 % Δx); exactness there needs Marrone's second step,
-    // which is not built yet. The perturbed case is checked below for no misses.
+    // particles (λ = 0.744 seen at ±10 % Δx), which the scan region removes (below).
     for jitter in [0.0] {
         let n = 25;
         let (x, dx) = perturbed_square(n, jitter, 3);
-        let (_, _, c) = conduction(&x, dx);
+        let (_, _, c) = conduction_with(&x, dx, false);
         for k in 0..n * n {
             let (ix, iy) = (k % n, k / n);
             let outer = ix == 0 || iy == 0 || ix == n - 1 || iy == n - 1;
@@ -68,10 +67,10 @@ fn refined_surface_detection_finds_exactly_the_outer_layer_of_a_perturbed_square
 }
 
 #[test]
-fn surface_detection_misses_no_outer_particle_of_a_perturbed_square() {
+fn the_lambda_test_alone_misses_no_outer_particle_of_a_perturbed_square() {
     let n = 25;
     let (x, dx) = perturbed_square(n, 0.1, 3);
-    let (_, _, c) = conduction(&x, dx);
+    let (_, _, c) = conduction_with(&x, dx, false);
     for k in 0..n * n {
         let (ix, iy) = (k % n, k / n);
         let layer = ix.min(iy).min(n - 1 - ix).min(n - 1 - iy);
@@ -178,6 +177,7 @@ fn fast_thermal_suites_pass() {
     let mut r = Report::default();
     swarf_tests::thermal::heat_free_surface_insulated(&opts, &mut r);
     swarf_tests::thermal::radiation_lumped(&opts, &mut r);
+    swarf_tests::operators::surface_detection(&opts, &mut r);
     let failed: Vec<_> = r.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
     assert!(failed.is_empty(), "{failed:?}");
 }

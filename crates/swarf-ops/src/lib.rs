@@ -63,7 +63,7 @@ mod randles_libersky;
 pub use brookshaw::{brookshaw_div_k_grad, brookshaw_div_k_grad_merged, brookshaw_laplacian, harmonic_mean};
 pub use fatehi_manzari::{FmfsCorrection, FmfsEntry, fmfs_laplacian};
 pub use randles_libersky::{
-    DEFAULT_MIN_RCOND, Renormalisation, RlMatrix, corrected_gradient, corrected_vector_gradient, gradient, rl_matrix,
-    surface_indicator, surface_refined,
+    DEFAULT_MIN_RCOND, LAMBDA_OPEN, Renormalisation, RlMatrix, corrected_gradient, corrected_vector_gradient, gradient,
+    rl_matrix, surface_indicator, surface_refined,
 };
 pub use swarf_kernel::Par;

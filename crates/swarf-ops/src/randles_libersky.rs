@@ -137,12 +137,20 @@ pub fn surface_indicator<const D: usize>(rl: &Renormalisation<D>, par: Par, out:
     });
 }
 
+/// λ below which a particle is on the surface without the scan region: a flat face of a
+/// lattice has λ ≈ 0.5, and a particle one layer in keeps λ above 0.55 in clouds perturbed
+/// by ±25 % Δx. On such clouds in 3D the scan region alone misses a few face particles
+/// (0.06 % of them, λ ≈ 0.3–0.52): a face neighbour displaced outwards enters their 45°
+/// cone. Marrone et al. take 0.2.
+pub const LAMBDA_OPEN: f64 = 0.55;
+
 /// Marrone et al. (2010), second step: refines the flags `lambda < lambda_s` with the
 /// normal n_i = ν/|ν|, ν = −M_i⁻¹ Σ_j V_j ∇W_ij, and the scan region ("umbrella") of a
 /// candidate: a particle stays a surface particle only if no neighbour j lies in it, that is
 /// neither |r_ji| < √2 h with the angle between r_ji and n below 45°, nor |r_ji| ≥ √2 h with
-/// |x_j − (x_i + h n)| < h. Particles with λ < 0.2 are surface particles without the test.
-/// `h` is the smoothing length \[m\]; `out[i]` is true for surface particles.
+/// |x_j − (x_i + h n)| < h. Particles with λ < [`LAMBDA_OPEN`] are surface particles
+/// without the test. `h` is the smoothing length \[m\]; `out[i]` is true for surface
+/// particles.
 pub fn surface_refined<const D: usize>(
     rl: &Renormalisation<D>,
     lambda: &[f64],
@@ -162,7 +170,7 @@ pub fn surface_refined<const D: usize>(
             *o = false;
             return;
         }
-        if l < 0.2 {
+        if l < LAMBDA_OPEN {
             *o = true;
             return;
         }

@@ -10,7 +10,7 @@ use swarf_material::Deviator;
 /// The first bytes of a checkpoint file.
 pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
 /// The format version written and accepted.
-pub const VERSION: u64 = 7;
+pub const VERSION: u64 = 8;
 
 /// A checkpoint that cannot be used.
 #[derive(Debug, thiserror::Error)]

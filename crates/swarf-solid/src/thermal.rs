@@ -174,8 +174,8 @@ impl Thermal {
                 p.temp[i] = setup.ambient;
             }
         }
-        let heat =
-            HeatStep::new(setup.model, setup.surfaces.clone(), setup.lambda_s, vec![k; n], held, vec![dx; n], &p.temp);
+        let (surfaces, lambda_s) = (setup.surfaces.clone(), setup.lambda_s);
+        let heat = HeatStep::new(setup.model, surfaces, lambda_s, h, vec![k; n], held, vec![dx; n], &p.temp);
         let mut s = Self {
             setup,
             audit: ThermalAudit::default(),
@@ -242,7 +242,7 @@ impl Thermal {
         work + tool
     }
 
-    /// The surface flags of the last conduction evaluation (λ < λ_s), workpiece then tool.
+    /// The surface flags of the last conduction evaluation, workpiece then tool.
     pub fn surface(&self) -> &[bool] {
         &self.heat.surface
     }

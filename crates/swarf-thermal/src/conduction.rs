@@ -39,8 +39,9 @@ pub fn thermal_step_limit(rho_cp: &[f64], k: &[f64], h: f64) -> f64 {
 pub struct Conduction<const D: usize> {
     /// Surface threshold λ_s.
     pub lambda_s: f64,
-    /// With `Some(h)`, candidates λ < λ_s are refined by Marrone's scan-region test with
-    /// smoothing length h \[m\]; with `None`, λ < λ_s alone decides.
+    /// With `Some(h)` (the default), candidates λ < λ_s are refined by Marrone's
+    /// scan-region test with smoothing length h \[m\]; with `None`, λ < λ_s alone decides
+    /// (for comparison in the verification).
     pub refine_with_h: Option<f64>,
     rl: Renormalisation<D>,
     fm: FmfsCorrection<D>,
@@ -60,11 +61,12 @@ pub struct Conduction<const D: usize> {
 }
 
 impl<const D: usize> Conduction<D> {
-    /// Empty work arrays with surface threshold `lambda_s` (0.75 in `docs/model.md`).
-    pub fn new(lambda_s: f64) -> Self {
+    /// Empty work arrays with surface threshold `lambda_s` (0.75 in `docs/model.md`) and
+    /// the scan-region refinement at smoothing length `h` \[m\].
+    pub fn new(lambda_s: f64, h: f64) -> Self {
         Self {
             lambda_s,
-            refine_with_h: None,
+            refine_with_h: Some(h),
             rl: Renormalisation::new(),
             fm: FmfsCorrection::new(),
             lambda: Vec::new(),
@@ -109,7 +111,7 @@ impl<const D: usize> Conduction<D> {
     pub fn lambda(&self) -> &[f64] {
         &self.lambda
     }
-    /// Surface flags λ < λ_s.
+    /// Surface flags: λ < λ_s, refined by the scan region.
     pub fn surface(&self) -> &[bool] {
         &self.surface
     }

@@ -67,7 +67,7 @@ pub struct HeatSolver<const D: usize> {
 impl<const D: usize> HeatSolver<D> {
     /// A cloud at positions `x` with spacing `dx` (volumes Δx^d, h = 1.5 Δx), conductivity
     /// `k`, volumetric heat capacity `rho_cp`, initial temperature `t0`, and the Laplacian
-    /// of `model`, λ_s = 0.75, insulated. Surface particles (λ < λ_s) not held by a
+    /// of `model`, λ_s = 0.75 with the scan-region refinement, insulated. Surface particles not held by a
     /// Dirichlet condition are open.
     pub fn new(x: Vec<Vector<D>>, dx: f64, k: f64, rho_cp: f64, t0: Vec<f64>, model: ThermalModel) -> Self {
         let n = x.len();
@@ -81,7 +81,7 @@ impl<const D: usize> HeatSolver<D> {
         let dt = thermal_step_limit(&rc, &kv, kernel.h());
         let heat_capacity: Vec<f64> = vol.iter().map(|v| v * rho_cp).collect();
         let area = vec![dx.powi(D as i32 - 1); n];
-        let step = HeatStep::new(model, Vec::new(), 0.75, kv, vec![false; n], area, &t0);
+        let step = HeatStep::new(model, Vec::new(), 0.75, kernel.h(), kv, vec![false; n], area, &t0);
         let mut s = Self {
             time: 0.0,
             dt,

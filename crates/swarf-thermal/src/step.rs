@@ -42,7 +42,7 @@ pub struct HeatStep<const D: usize> {
     /// The surface-loss power of the last refresh [W per metre of depth in 2D] (restart
     /// state).
     pub loss_power: f64,
-    /// The surface flags (λ < λ_s) of the last refresh (restart state).
+    /// The surface flags of the last refresh (restart state).
     pub surface: Vec<bool>,
     /// Temperatures at the half step \[K\].
     pub t_half: Vec<f64>,
@@ -51,12 +51,14 @@ pub struct HeatStep<const D: usize> {
 impl<const D: usize> HeatStep<D> {
     /// One body at temperatures `t0` \[K\] with conductivity `k` [W m⁻¹ K⁻¹], the particles
     /// `held[i]` at their temperature (Dirichlet), surface area `area` per particle
-    /// [m^(d−1)], surface threshold `lambda_s`, Laplacian `model`, open surfaces losing
-    /// heat by `surfaces`.
+    /// [m^(d−1)], surface threshold `lambda_s` and smoothing length `h` \[m\] of the
+    /// surface test, Laplacian `model`, open surfaces losing heat by `surfaces`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: ThermalModel,
         surfaces: Vec<SurfaceLaw>,
         lambda_s: f64,
+        h: f64,
         k: Vec<f64>,
         held: Vec<bool>,
         area: Vec<f64>,
@@ -65,7 +67,7 @@ impl<const D: usize> HeatStep<D> {
         let mut s = Self {
             model,
             surfaces,
-            cond: Conduction::new(lambda_s),
+            cond: Conduction::new(lambda_s, h),
             k: Vec::new(),
             held: Vec::new(),
             area: Vec::new(),
