@@ -153,3 +153,49 @@ fn one_and_two_threads_write_the_same_forces() {
     assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
+
+#[test]
+fn a_checkpoint_with_any_byte_changed_is_refused() {
+    let exe = swarf_binary();
+    let d = fresh("flipped");
+    // A run that leaves its checkpoint: killed as soon as one exists.
+    let mut child = Command::new(&exe)
+        .arg("run")
+        .args(SMALL)
+        .arg("--out")
+        .arg(&d)
+        .args(["--checkpoint-every", "0.05"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the binary starts");
+    let ck = d.join("checkpoint.bin");
+    let start = Instant::now();
+    while !ck.exists() {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it wrote a checkpoint");
+        assert!(start.elapsed() < Duration::from_secs(600), "no checkpoint after 10 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(50));
+    child.kill().expect("SIGKILL");
+    let _ = child.wait();
+    let good = std::fs::read(&ck).unwrap();
+    // Bytes across the whole file, the first and the last included, each flipped in turn.
+    let n = good.len();
+    let mut at: Vec<usize> = (0..64).map(|k| k * (n - 1) / 63).collect();
+    at.extend([8, 16, n - 9, n - 8]);
+    for k in at {
+        let mut bad = good.clone();
+        bad[k] ^= 0x10;
+        std::fs::write(&ck, &bad).unwrap();
+        let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "byte {k} of {n} flipped: {err}");
+        assert!(err.contains("checkpoint.bin") && err.contains("not a usable checkpoint"), "byte {k}: {err}");
+    }
+    // Truncated: refused too.
+    std::fs::write(&ck, &good[..n / 2]).unwrap();
+    let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let _ = std::fs::remove_dir_all(&d);
+}

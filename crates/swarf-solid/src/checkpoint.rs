@@ -2,7 +2,9 @@
 //! (write, fsync, rename) and read back so that a resumed run continues bit for bit.
 //!
 //! The format is a magic word, a version, and then values in a fixed order, each array
-//! preceded by its length; every number is stored as its little-endian bits.
+//! preceded by its length; every number is stored as its little-endian bits. The last
+//! eight bytes are a checksum (FNV-1a, [`fingerprint`]) of everything before them: a file
+//! with any one byte changed, torn or truncated is refused before a value is read.
 
 use nalgebra::Vector2;
 use swarf_material::Deviator;
@@ -10,7 +12,7 @@ use swarf_material::Deviator;
 /// The first bytes of a checkpoint file.
 pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
 /// The format version written and accepted.
-pub const VERSION: u64 = 8;
+pub const VERSION: u64 = 9;
 
 /// A checkpoint that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -33,9 +35,11 @@ impl Writer {
         w.u64(VERSION);
         w
     }
-    /// The bytes so far.
-    pub fn bytes(&self) -> &[u8] {
-        &self.0
+    /// The finished checkpoint: the bytes so far and their checksum.
+    pub fn into_bytes(mut self) -> Vec<u8> {
+        let sum = fingerprint(&self.0);
+        self.u64(sum);
+        self.0
     }
     /// One integer.
     pub fn u64(&mut self, v: u64) {
@@ -240,12 +244,20 @@ pub struct Reader<'a> {
 }
 
 impl<'a> Reader<'a> {
-    /// Checks the magic word and version of `buf`, read from `file`.
+    /// Checks the magic word, the checksum and the version of `buf`, read from `file`.
     pub fn new(file: &str, buf: &'a [u8]) -> Result<Self, CheckpointError> {
         let mut r = Self { buf, pos: 0, file: file.into() };
         if buf.len() < 16 || &buf[..8] != MAGIC {
             return Err(r.error("it does not start with the swarf checkpoint magic"));
         }
+        if buf.len() < 24 {
+            return Err(r.error("it ends early (truncated)"));
+        }
+        let (body, sum) = buf.split_at(buf.len() - 8);
+        if fingerprint(body) != u64::from_le_bytes(sum.try_into().expect("8 bytes")) {
+            return Err(r.error("its checksum does not match its content (damaged, torn or truncated)"));
+        }
+        r.buf = body;
         r.pos = 8;
         let v = r.u64()?;
         if v != VERSION {
@@ -317,7 +329,7 @@ mod tests {
         w.slice(&[1.5, f64::MIN_POSITIVE]);
         w.slice(&[Vector2::new(1.0, -2.0)]);
         w.str("ok");
-        let bytes = w.bytes().to_vec();
+        let bytes = w.into_bytes();
         let mut r = Reader::new("c", &bytes).unwrap();
         assert_eq!(r.f64().unwrap().to_bits(), (-0.0f64).to_bits());
         let mut a = [0.0; 2];
@@ -342,5 +354,25 @@ mod tests {
         r.f64().unwrap();
         let mut wrong = [0.0; 3];
         assert!(r.slice_into(&mut wrong, "a").unwrap_err().to_string().contains("2 entries"));
+    }
+
+    #[test]
+    fn any_changed_byte_is_refused() {
+        let mut w = Writer::new();
+        w.slice(&[1.5, -2.25, 1e300]);
+        w.str("state");
+        let bytes = w.into_bytes();
+        assert!(Reader::new("c", &bytes).is_ok());
+        for k in 0..bytes.len() {
+            for flip in [0x01u8, 0x80, 0xff] {
+                let mut b = bytes.clone();
+                b[k] ^= flip;
+                let err = Reader::new("c", &b).err().unwrap_or_else(|| panic!("byte {k} ^ {flip:#x} accepted"));
+                assert!(err.to_string().starts_with("c: not a usable checkpoint"), "{err}");
+            }
+        }
+        for cut in 0..bytes.len() {
+            assert!(Reader::new("c", &bytes[..cut]).is_err(), "cut at {cut} accepted");
+        }
     }
 }

@@ -99,10 +99,11 @@ fn main() {
     let rss = resident_bytes();
     let mut state = Writer::new();
     solid.save_state(&mut state);
+    let state = state.into_bytes();
     // A solver of `c` (the main case with either model) at the saved state.
     let restored = |c: &Case| {
         let (mut s, contact) = build(c);
-        s.restore_state(&mut Reader::new("state", state.bytes()).expect("our own state")).expect("the same case");
+        s.restore_state(&mut Reader::new("state", &state).expect("our own state")).expect("the same case");
         (s, contact)
     };
     let (mut reference, mut ref_contact) = restored(&main_case(41, ThermalModel::Reference));

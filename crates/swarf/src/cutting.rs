@@ -699,7 +699,7 @@ fn write_checkpoint(
     }
     solid.save_state(&mut w);
     let path = checkpoint_path(out);
-    write_atomic(&path, w.bytes()).map_err(io(&path))
+    write_atomic(&path, &w.into_bytes()).map_err(io(&path))
 }
 
 /// The time loop from the state given to the end of the cut, then the summary.
