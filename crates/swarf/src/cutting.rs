@@ -122,6 +122,18 @@ pub struct Summary {
 }
 
 /// a += b, entry by entry.
+/// The top-level keys of `summary.json`.
+pub fn summary_keys() -> Vec<String> {
+    let mut s = Summary::default();
+    for k in &FORCE_COLUMNS[2..] {
+        s.force_split_mean_n_per_mm.insert(format!("{k}_mean_n_per_mm"), 0.0);
+    }
+    match serde_json::to_value(&s) {
+        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
 fn add<const N: usize>(a: &mut [f64; N], b: &[f64; N]) {
     for (x, y) in a.iter_mut().zip(b) {
         *x += y;

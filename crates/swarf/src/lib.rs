@@ -9,6 +9,7 @@ pub mod case;
 pub mod cutting;
 pub mod plot;
 pub mod run_plots;
+pub mod study;
 pub mod tool;
 pub mod vtk;
 

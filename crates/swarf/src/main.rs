@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use swarf::case::Case;
-use swarf::cutting::{RunError, RunOptions, Summary, run, run_with};
+use swarf::cutting::{RunError, RunOptions, Summary, run_with};
 
 #[derive(Parser)]
 #[command(name = "swarf", version, about = "Orthogonal metal cutting with smoothed particle hydrodynamics")]
@@ -56,22 +56,47 @@ enum Command {
         #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
         log_every: f64,
     },
-    /// Run the variants of a case: one run per value of KEY, and a comparison table.
+    /// A study: the variants of a case over every combination of the --vary values, each
+    /// run as its own `swarf run`, and a comparison table. Run again on the same --out, it
+    /// skips finished variants, resumes interrupted ones from their checkpoints and runs
+    /// the rest.
     Sweep {
         /// A case file (TOML); "default" for the built-in default.
-        case: String,
-        /// KEY=V1,V2,... e.g. contact.friction=0.35,0.5,0.65 or thermal.model=reference,enhanced.
+        case: Option<String>,
+        /// KEY=V1,V2,... e.g. contact.friction=0.35,0.5,0.65 (repeatable: the full-factorial
+        /// grid of all of them).
         #[arg(long)]
-        vary: String,
+        vary: Vec<String>,
         /// Change a field in every variant (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// Output directory; each variant in a subdirectory KEY=VALUE.
+        /// Study folder; each variant in a subfolder KEY=VALUE[,KEY2=VALUE2...].
         #[arg(long, default_value = "sweep")]
         out: PathBuf,
-        /// Worker threads (default: all cores).
+        /// Variants run at once.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Cores the study may use, shared between the jobs (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Each variant writes a checkpoint every this many seconds of wall time; 0: never.
+        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+        checkpoint_every: f64,
+        /// Each variant writes a progress line to its log.txt every this many seconds.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+        log_every: f64,
+        /// The summary keys the comparison table carries (default: forces, their split,
+        /// contact statistics, temperatures, audits, wall time).
+        #[arg(long, value_delimiter = ',')]
+        columns: Vec<String>,
+        /// Only write the comparison table of the study folder DIR from the variants that
+        /// have finished; list the missing and failed ones.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "vary", "sets", "status"])]
+        collect: Option<PathBuf>,
+        /// Only report which variants of the study folder DIR are done, interrupted, failed
+        /// or not started.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "vary", "sets"])]
+        status: Option<PathBuf>,
     },
     /// (Re)make the PNG plots of a run from the files in its output directory.
     Plot {
@@ -110,59 +135,204 @@ fn load(case: Option<&std::path::Path>, sets: &[String]) -> Result<Case, ExitCod
     Ok(case)
 }
 
-fn sweep(case: &str, vary: &str, sets: &[String], out: &std::path::Path) -> ExitCode {
-    let Some((key, values)) = vary.split_once('=') else {
-        eprintln!("error: --vary '{vary}': expected KEY=V1,V2,...");
-        return ExitCode::from(2);
+/// What `swarf sweep` was asked to do.
+struct SweepArgs {
+    case: Option<String>,
+    vary: Vec<String>,
+    sets: Vec<String>,
+    out: PathBuf,
+    jobs: usize,
+    threads: Option<usize>,
+    checkpoint_every: f64,
+    log_every: f64,
+    columns: Vec<String>,
+}
+
+fn sweep(a: SweepArgs) -> ExitCode {
+    let fail = |msg: String| {
+        eprintln!("error: {msg}");
+        ExitCode::from(2)
     };
-    let values: Vec<&str> = values.split(',').map(str::trim).filter(|v| !v.is_empty()).collect();
-    if values.is_empty() {
-        eprintln!("error: --vary '{vary}': no values given");
-        return ExitCode::from(2);
+    let Some(case_arg) = a.case.as_deref() else {
+        return fail("swarf sweep needs a CASE (a case file, or \"default\") and at least one --vary".into());
+    };
+    if a.vary.is_empty() {
+        return fail("swarf sweep needs at least one --vary KEY=V1,V2,...".into());
     }
-    let path = (case != "default").then(|| PathBuf::from(case));
-    // Check every variant before running any.
-    let mut variants = Vec::new();
-    for v in &values {
-        let mut all = sets.to_vec();
-        all.push(format!("{key}={v}"));
-        match load(path.as_deref(), &all) {
-            Ok(c) => variants.push((v.to_string(), c)),
-            Err(code) => return code,
+    if a.jobs == 0 {
+        return fail("--jobs 0: must be a whole number ≥ 1".into());
+    }
+    if a.threads == Some(0) {
+        return fail("--threads 0: must be a whole number ≥ 1".into());
+    }
+    if !(a.checkpoint_every.is_finite() && a.checkpoint_every >= 0.0) {
+        return fail(format!("--checkpoint-every {}: must be a number of seconds ≥ 0 (0: never)", a.checkpoint_every));
+    }
+    let Some(log_every) = log_interval(a.log_every) else { return ExitCode::from(2) };
+    if let Err(code) = out_folder(&a.out) {
+        return code;
+    }
+    let columns = match sweep_columns(&a.columns) {
+        Ok(c) => c,
+        Err(e) => return fail(e),
+    };
+    let mut vary = Vec::new();
+    for spec in &a.vary {
+        match swarf::study::parse_vary(spec) {
+            Ok(v) => vary.push(v),
+            Err(e) => return fail(e),
         }
     }
-    let header = std::iter::once(key).chain(SWEEP_COLUMNS).collect::<Vec<_>>().join(",");
-    // A failed variant's row: "failed" and the rest of the header's columns left empty.
-    let failed_tail = ",".repeat(header.split(',').count() - 2);
-    let mut rows = vec![header];
-    for (v, c) in &variants {
-        let dir = out.join(format!("{key}={v}"));
-        println!("== {key} = {v} → {}", dir.display());
-        match run(c, &dir, |_, _| {}) {
-            Ok(s) => {
-                let json = serde_json::to_value(&s).expect("a summary serialises");
-                let cells: Vec<String> =
-                    SWEEP_COLUMNS.iter().map(|k| json[*k].as_f64().map_or(String::new(), |x| format!("{x}"))).collect();
-                rows.push(format!("{v},{}", cells.join(",")));
-            }
+    // Every variant checked before any runs.
+    let loader = |path: Option<&std::path::Path>, sets: &[String]| load(path, sets).map_err(|_| String::new());
+    let (file, variants) = match swarf::study::plan(case_arg, &vary, &a.sets, loader) {
+        Ok(p) => p,
+        Err(e) if e.is_empty() => return ExitCode::from(2),
+        Err(e) => return fail(e),
+    };
+    match swarf::study::read_study(&a.out) {
+        Ok(old) if old != file => {
+            let vary: Vec<String> = old.vary.iter().map(|(k, v)| format!("--vary {k}={}", v.join(","))).collect();
+            let set: Vec<String> = old.set.iter().map(|s| format!("--set {s}")).collect();
+            return fail(format!(
+                "{}: the folder of another study (swarf sweep {} {} {}); use a new --out",
+                a.out.display(),
+                old.case,
+                vary.join(" "),
+                set.join(" ")
+            ));
+        }
+        _ => {}
+    }
+    let json = serde_json::to_string_pretty(&file).expect("a study serialises");
+    let study_json = a.out.join("study.json");
+    if let Err(e) =
+        std::fs::create_dir_all(&a.out).and_then(|()| swarf::vtk::write_atomic(&study_json, json.as_bytes()))
+    {
+        eprintln!("error: cannot write {}: {e}", study_json.display());
+        return ExitCode::from(1);
+    }
+    let cores = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let exec = swarf::study::Execution {
+        exe: match std::env::current_exe() {
+            Ok(p) => p,
             Err(e) => {
-                eprintln!("error: {key} = {v}: {e}");
-                rows.push(format!("{v},failed{failed_tail}"));
+                eprintln!("error: cannot find the swarf program: {e}");
+                return ExitCode::from(1);
             }
+        },
+        jobs: a.jobs,
+        threads: swarf::study::threads_per_job(cores, a.jobs),
+        checkpoint_every: a.checkpoint_every,
+        log_every,
+    };
+    println!("{} variants, {} at once, {} thread(s) each", variants.len(), a.jobs.min(variants.len()), exec.threads);
+    if let Err(e) = swarf::study::execute(&a.out, case_arg, &variants, &exec) {
+        return fail(e);
+    }
+    write_comparison(&a.out, &file, &columns)
+}
+
+/// Refuses an --out that exists and is not a folder.
+fn out_folder(out: &std::path::Path) -> Result<(), ExitCode> {
+    if out.exists() && !out.is_dir() {
+        eprintln!("error: --out {}: exists and is not a folder", out.display());
+        return Err(ExitCode::from(2));
+    }
+    Ok(())
+}
+
+/// The columns asked for, or the default ones.
+fn sweep_columns(asked: &[String]) -> Result<Vec<String>, String> {
+    if asked.is_empty() {
+        return Ok(SWEEP_COLUMNS.iter().map(|c| c.to_string()).collect());
+    }
+    let known = swarf::cutting::summary_keys();
+    for c in asked {
+        if !known.iter().any(|k| k == c) {
+            return Err(format!("--columns {c}: not a key of summary.json (they are: {})", known.join(", ")));
         }
     }
-    let table = rows.join("\n") + "\n";
-    let path = out.join("comparison.csv");
-    if let Err(e) = std::fs::create_dir_all(out).and_then(|()| swarf::vtk::write_atomic(&path, table.as_bytes())) {
+    Ok(asked.to_vec())
+}
+
+/// Writes `comparison.csv` and its charts from the variants of `study` that have finished;
+/// lists the missing and failed ones.
+fn write_comparison(study: &std::path::Path, file: &swarf::study::StudyFile, columns: &[String]) -> ExitCode {
+    let (table, absent) = swarf::study::collect(study, file, columns);
+    let path = study.join("comparison.csv");
+    if let Err(e) = swarf::vtk::write_atomic(&path, table.as_bytes()) {
         eprintln!("error: cannot write {}: {e}", path.display());
         return ExitCode::from(1);
     }
     print!("{table}");
     println!("comparison: {}", path.display());
-    match sweep_plot(out) {
+    for (name, why) in &absent {
+        println!("missing from the table: {name}: {why}");
+    }
+    match sweep_plot(study) {
         Ok(p) => p.iter().for_each(|p| println!("chart: {}", p.display())),
         Err(e) => eprintln!("warning: chart not made: {e}"),
     }
+    if absent.iter().any(|(_, why)| why.starts_with("failed")) { ExitCode::from(1) } else { ExitCode::SUCCESS }
+}
+
+/// `swarf sweep --collect DIR`.
+fn sweep_collect(dir: &std::path::Path, columns: &[String]) -> ExitCode {
+    let columns = match sweep_columns(columns) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match swarf::study::read_study(dir) {
+        Ok(file) => write_comparison(dir, &file, &columns),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// `swarf sweep --status DIR`: each variant's state, with the last progress line of the
+/// unfinished ones.
+fn sweep_status(dir: &std::path::Path) -> ExitCode {
+    use swarf::study::State;
+    let file = match swarf::study::read_study(dir) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut counts = [0usize; 4];
+    for (name, _) in &file.variants {
+        let vdir = dir.join(name);
+        let last = std::fs::read_to_string(vdir.join("log.txt"))
+            .ok()
+            .and_then(|t| t.lines().rev().find(|l| l.contains("% step")).map(|l| l.trim().to_string()));
+        let (k, what) = match swarf::study::state(&vdir, None) {
+            Ok(State::Done) => (0, "done".to_string()),
+            Ok(State::Resumable) => (1, format!("running or interrupted: {}", last.unwrap_or_default())),
+            Ok(State::Failed(r)) => (2, format!("failed: {r}")),
+            Ok(State::Fresh) if vdir.join("log.txt").is_file() => {
+                (1, format!("running (no checkpoint yet): {}", last.unwrap_or_default()))
+            }
+            Ok(State::Fresh) => (3, "not started".to_string()),
+            Err(e) => (2, e),
+        };
+        counts[k] += 1;
+        println!("{name}: {what}");
+    }
+    println!(
+        "{} variants: {} done, {} running or interrupted, {} failed, {} not started",
+        file.variants.len(),
+        counts[0],
+        counts[1],
+        counts[2],
+        counts[3]
+    );
     ExitCode::SUCCESS
 }
 
@@ -205,8 +375,10 @@ fn sweep_plot(out: &std::path::Path) -> Result<Vec<PathBuf>, String> {
     let text = std::fs::read_to_string(&csv).map_err(|e| format!("{}: {e}", csv.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().ok_or_else(|| format!("{}: empty", csv.display()))?.split(',').collect();
-    let key = header.first().copied().unwrap_or("variant").to_string();
     let col = |name: &str| header.iter().position(|h| *h == name);
+    // The varied keys come first, up to the first column that is a summary key.
+    let known = swarf::cutting::summary_keys();
+    let nkeys = header.iter().position(|h| known.iter().any(|k| k == h)).unwrap_or(1).max(1);
     let wanted = [
         ("fc_mean_n_per_mm", "Fc [N/mm]"),
         ("ft_mean_n_per_mm", "Ft [N/mm]"),
@@ -218,7 +390,14 @@ fn sweep_plot(out: &std::path::Path) -> Result<Vec<PathBuf>, String> {
     let mut temps: Vec<(String, Vec<f64>)> = wanted[2..].iter().map(|w| (w.1.to_string(), Vec::new())).collect();
     for line in lines {
         let v: Vec<&str> = line.split(',').collect();
-        cats.push(format!("{key} = {}", v.first().copied().unwrap_or("?")));
+        cats.push(
+            header[..nkeys]
+                .iter()
+                .enumerate()
+                .map(|(c, k)| format!("{k} = {}", v.get(c).copied().unwrap_or("?")))
+                .collect::<Vec<_>>()
+                .join(", "),
+        );
         for (k, (name, _)) in wanted.iter().enumerate() {
             let x = col(name).and_then(|c| v.get(c)).and_then(|s| s.parse::<f64>().ok()).unwrap_or(f64::NAN);
             if k < 2 { forces[k].1.push(x) } else { temps[k - 2].1.push(x) }
@@ -251,14 +430,29 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Sweep { case, vary, sets, out, threads: n } => {
-            if let Err(code) = threads(n) {
-                return code;
+        Command::Sweep {
+            case,
+            vary,
+            sets,
+            out,
+            jobs,
+            threads,
+            checkpoint_every,
+            log_every,
+            columns,
+            collect,
+            status,
+        } => {
+            if let Some(dir) = status {
+                return sweep_status(&dir);
             }
-            sweep(&case, &vary, &sets, &out)
+            if let Some(dir) = collect {
+                return sweep_collect(&dir, &columns);
+            }
+            sweep(SweepArgs { case, vary, sets, out, jobs, threads, checkpoint_every, log_every, columns })
         }
         Command::Run { case, out, sets, threads: n, checkpoint_every, log_every, unsafe_time_step_factor } => {
-            if let Err(code) = threads(n) {
+            if let Err(code) = threads(n).and_then(|()| out_folder(&out)) {
                 return code;
             }
             let Some(mut opts) = run_options(checkpoint_every) else { return ExitCode::from(2) };
