@@ -38,7 +38,8 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
 /// five seeds.
 pub fn heat_plate_dirichlet(opts: &Options, r: &mut Report) {
     let case = "heat_plate_dirichlet";
-    let sides = [21usize, 41, 81];
+    // The quick suite fits its orders over coarser spacings (the cost grows as N⁴).
+    let sides: [usize; 3] = if opts.quick { [21, 31, 41] } else { [21, 41, 81] };
     let t_end = 0.05;
     let mut curves = Vec::new();
     let mut l2_n41 = [0.0; 2];

@@ -257,6 +257,14 @@ pub enum RunError {
     /// The checkpoint of a run to resume cannot be used.
     #[error("{0}")]
     Checkpoint(crate::checkpoint::CheckpointError),
+    /// Asked to stop ([`RunOptions::interrupt`]): the checkpoint of this point is written.
+    #[error("interrupted at step {step}, t = {time:.6e} s; its checkpoint is written")]
+    Interrupted {
+        /// The last step taken.
+        step: u64,
+        /// The simulated time \[s\].
+        time: f64,
+    },
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
@@ -380,7 +388,7 @@ pub fn fmfs_shares(case: &Case, solid: &Solid) -> [f64; 2] {
 }
 
 /// How a run is driven, beyond its case.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct RunOptions {
     /// Write a checkpoint after this many seconds of wall time since the last one;
     /// `None`: never.
@@ -388,12 +396,15 @@ pub struct RunOptions {
     /// The time step times this factor: 1 for every real run; above 1 only to see the
     /// stability watchdog at work (tests, demonstrations).
     pub time_step_factor: f64,
+    /// When this flag is set (by a signal handler: SIGTERM), the run writes a checkpoint
+    /// at its next force sample and stops with [`RunError::Interrupted`].
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Default for RunOptions {
     /// A checkpoint every ten minutes.
     fn default() -> Self {
-        Self { checkpoint_every: Some(600.0), time_step_factor: 1.0 }
+        Self { checkpoint_every: Some(600.0), time_step_factor: 1.0, interrupt: None }
     }
 }
 
@@ -813,12 +824,18 @@ fn drive_in_pool(
                 }
             }
             progress(&solid, solid.time / t_end);
-            if opts.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every) {
+            let interrupted = opts.interrupt.as_ref().is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
+            if interrupted
+                || opts.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every)
+            {
                 let wall = d.wall_before;
                 d.wall_before += start.elapsed().as_secs_f64();
                 write_checkpoint(out, text, &d, &series, &solid)?;
                 d.wall_before = wall;
                 last_checkpoint = std::time::Instant::now();
+            }
+            if interrupted {
+                return Err(RunError::Interrupted { step: solid.step, time: solid.time });
             }
         }
     }

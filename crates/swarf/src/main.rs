@@ -97,6 +97,18 @@ enum Command {
         /// or not started.
         #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "vary", "sets"])]
         status: Option<PathBuf>,
+        /// Run the variants not yet done as a Slurm job array instead: write
+        /// DIR/study.sbatch (one task per variant) and submit it with sbatch.
+        #[arg(long)]
+        slurm: bool,
+        /// An option for sbatch, written into the script (repeatable), e.g.
+        /// --slurm-arg=--partition=short --slurm-arg=--time=02:00:00
+        /// --slurm-arg=--cpus-per-task=4 (each task runs on its CPUs per task).
+        #[arg(long = "slurm-arg", value_name = "ARG", allow_hyphen_values = true, requires = "slurm")]
+        slurm_args: Vec<String>,
+        /// With --slurm: write the script, do not submit it.
+        #[arg(long, requires = "slurm")]
+        dry_run: bool,
     },
     /// (Re)make the PNG plots of a run from the files in its output directory.
     Plot {
@@ -110,7 +122,10 @@ enum Command {
     },
 }
 
+/// Sets the worker threads: `n`, or under Slurm (no `--threads`) the task's
+/// `SLURM_CPUS_PER_TASK`; otherwise all cores.
 fn threads(n: Option<usize>) -> Result<(), ExitCode> {
+    let n = n.or_else(|| std::env::var("SLURM_CPUS_PER_TASK").ok().and_then(|v| v.trim().parse().ok()));
     if let Some(n) = n {
         if n == 0 || rayon::ThreadPoolBuilder::new().num_threads(n).build_global().is_err() {
             eprintln!("error: --threads {n}: must be a whole number ≥ 1");
@@ -146,6 +161,7 @@ struct SweepArgs {
     checkpoint_every: f64,
     log_every: f64,
     columns: Vec<String>,
+    slurm: Option<(Vec<String>, bool)>,
 }
 
 fn sweep(a: SweepArgs) -> ExitCode {
@@ -212,6 +228,9 @@ fn sweep(a: SweepArgs) -> ExitCode {
         eprintln!("error: cannot write {}: {e}", study_json.display());
         return ExitCode::from(1);
     }
+    if let Some((args, dry_run)) = &a.slurm {
+        return sweep_slurm(&a, case_arg, &variants, args, *dry_run, log_every);
+    }
     let cores = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let exec = swarf::study::Execution {
         exe: match std::env::current_exe() {
@@ -231,6 +250,84 @@ fn sweep(a: SweepArgs) -> ExitCode {
         return fail(e);
     }
     write_comparison(&a.out, &file, &columns)
+}
+
+/// `swarf sweep ... --slurm`: the job array of the variants not yet done, written and
+/// (unless `dry_run`) submitted.
+fn sweep_slurm(
+    a: &SweepArgs,
+    case_arg: &str,
+    variants: &[swarf::study::Variant],
+    args: &[String],
+    dry_run: bool,
+    log_every: f64,
+) -> ExitCode {
+    let absolute = |p: &std::path::Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let exe = match std::env::current_exe() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot find the swarf program: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let sbatch = (!dry_run).then(|| which("sbatch"));
+    if let Some(None) = sbatch {
+        eprintln!(
+            "error: --slurm: sbatch is not on PATH (is this a Slurm login node?); --dry-run writes the script without submitting it"
+        );
+        return ExitCode::from(2);
+    }
+    let study = absolute(&a.out);
+    let case_path = (case_arg != "default").then(|| absolute(std::path::Path::new(case_arg)));
+    let job = swarf::study::SlurmJob {
+        exe,
+        case: case_path,
+        study: study.clone(),
+        sbatch_args: args.to_vec(),
+        checkpoint_every: a.checkpoint_every,
+        log_every,
+    };
+    let (script, tasks) = match swarf::study::slurm_script(&job, variants) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let path = study.join("study.sbatch");
+    if let Err(e) = swarf::vtk::write_atomic(&path, script.as_bytes()) {
+        eprintln!("error: cannot write {}: {e}", path.display());
+        return ExitCode::from(1);
+    }
+    println!("job array: {} (tasks {})", path.display(), if tasks.is_empty() { "none".into() } else { tasks.clone() });
+    if tasks.is_empty() {
+        println!("every variant is done: nothing to submit; `swarf sweep --collect {}`", study.display());
+        return ExitCode::SUCCESS;
+    }
+    let Some(Some(sbatch)) = sbatch else {
+        println!("not submitted (--dry-run): sbatch {}", path.display());
+        return ExitCode::SUCCESS;
+    };
+    match std::process::Command::new(sbatch).arg(&path).output() {
+        Ok(o) if o.status.success() => {
+            print!("{}", String::from_utf8_lossy(&o.stdout));
+            println!("when it has run: swarf sweep --collect {} (progress: swarf sweep --status)", study.display());
+            ExitCode::SUCCESS
+        }
+        Ok(o) => {
+            eprintln!("error: sbatch {}: {}", path.display(), String::from_utf8_lossy(&o.stderr).trim());
+            ExitCode::from(1)
+        }
+        Err(e) => {
+            eprintln!("error: cannot run sbatch: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The program `name` on PATH.
+fn which(name: &str) -> Option<PathBuf> {
+    std::env::var_os("PATH")?.to_str()?.split(':').map(|d| std::path::Path::new(d).join(name)).find(|p| p.is_file())
 }
 
 /// Refuses an --out that exists and is not a folder.
@@ -442,6 +539,9 @@ fn main() -> ExitCode {
             columns,
             collect,
             status,
+            slurm,
+            slurm_args,
+            dry_run,
         } => {
             if let Some(dir) = status {
                 return sweep_status(&dir);
@@ -449,7 +549,8 @@ fn main() -> ExitCode {
             if let Some(dir) = collect {
                 return sweep_collect(&dir, &columns);
             }
-            sweep(SweepArgs { case, vary, sets, out, jobs, threads, checkpoint_every, log_every, columns })
+            let slurm = slurm.then_some((slurm_args, dry_run));
+            sweep(SweepArgs { case, vary, sets, out, jobs, threads, checkpoint_every, log_every, columns, slurm })
         }
         Command::Run { case, out, sets, threads: n, checkpoint_every, log_every, unsafe_time_step_factor } => {
             if let Err(code) = threads(n).and_then(|()| out_folder(&out)) {
@@ -502,12 +603,20 @@ fn log_interval(seconds: f64) -> Option<f64> {
     }
 }
 
+/// The options of a run: checkpoints every `checkpoint_every` seconds, and on SIGTERM
+/// (what Slurm sends before a time limit or pre-emption) a checkpoint and a clean stop.
 fn run_options(checkpoint_every: f64) -> Option<RunOptions> {
     if !(checkpoint_every.is_finite() && checkpoint_every >= 0.0) {
         eprintln!("error: --checkpoint-every {checkpoint_every}: must be a number of seconds ≥ 0 (0: never)");
         return None;
     }
-    Some(RunOptions { checkpoint_every: (checkpoint_every > 0.0).then_some(checkpoint_every), ..RunOptions::default() })
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let interrupt = signal_hook::flag::register(signal_hook::consts::SIGTERM, flag.clone()).ok().map(|_| flag);
+    Some(RunOptions {
+        checkpoint_every: (checkpoint_every > 0.0).then_some(checkpoint_every),
+        interrupt,
+        ..RunOptions::default()
+    })
 }
 
 fn progress_bar() -> ProgressBar {
@@ -648,6 +757,10 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
         Err(RunError::Solver(e, _)) => {
             eprintln!("error: {e}\nthe outputs written so far (last frame, summary.json) are in {}", out.display());
             ExitCode::from(3)
+        }
+        Err(e @ RunError::Interrupted { .. }) => {
+            eprintln!("stopped: {e}; continue with `swarf resume {}`", out.display());
+            ExitCode::from(4)
         }
         Err(e @ (RunError::Case(_) | RunError::Checkpoint(_))) => {
             eprintln!("error: {e}");

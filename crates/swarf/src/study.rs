@@ -206,6 +206,8 @@ pub fn execute(study: &Path, case_arg: &str, variants: &[Variant], exec: &Execut
             let wall = started.elapsed().as_secs_f64();
             if status.success() {
                 println!("== {}: done in {wall:.0} s", v.name);
+            } else if status.code() == Some(4) {
+                println!("== {}: interrupted after {wall:.0} s, its checkpoint written", v.name);
             } else {
                 let reason = format!("{status}: {}", last_error(&dir.join("log.txt")));
                 let _ = std::fs::write(dir.join(FAILED), format!("{reason}\n"));
@@ -309,6 +311,78 @@ pub fn plan(
     Ok((file, variants))
 }
 
+/// What a Slurm job array of a study runs.
+pub struct SlurmJob {
+    /// The swarf program (an absolute path: the tasks run wherever Slurm puts them).
+    pub exe: PathBuf,
+    /// The case file (absolute); `None`: the built-in default.
+    pub case: Option<PathBuf>,
+    /// The study folder (absolute).
+    pub study: PathBuf,
+    /// Options for sbatch, one `#SBATCH` line each.
+    pub sbatch_args: Vec<String>,
+    /// `--checkpoint-every` of each task \[s\].
+    pub checkpoint_every: f64,
+    /// `--log-every` of each task \[s\].
+    pub log_every: f64,
+}
+
+/// A word quoted for bash.
+fn quoted(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
+/// The sbatch script of the variants not yet done (one array task each, indexed as in
+/// `variants`) and the array's task list (empty: nothing left to run). Each task is a plain
+/// `swarf run` into its variant's folder, or `swarf resume` where the folder has a
+/// checkpoint, on `SLURM_CPUS_PER_TASK` threads, its output appended to the folder's
+/// `log.txt`.
+pub fn slurm_script(job: &SlurmJob, variants: &[Variant]) -> Result<(String, String), String> {
+    let mut tasks = Vec::new();
+    for (k, v) in variants.iter().enumerate() {
+        if state(&job.study.join(&v.name), Some(&v.text))? != State::Done {
+            tasks.push(k.to_string());
+        }
+    }
+    let tasks = tasks.join(",");
+    let mut s = String::from("#!/bin/bash\n");
+    s += "#SBATCH --job-name=swarf-study\n";
+    s += &format!("#SBATCH --array={}\n", if tasks.is_empty() { "0" } else { &tasks });
+    s += &format!("#SBATCH --output={}\n", job.study.join("slurm-%A_%a.out").display());
+    for a in &job.sbatch_args {
+        s += &format!("#SBATCH {a}\n");
+    }
+    s += "# Written by `swarf sweep --slurm`: one task per variant of the study, each a plain\n";
+    s += "# `swarf run` into its own folder (`swarf resume` where it has a checkpoint), its\n";
+    s += "# progress lines appended to the folder's log.txt. On SIGTERM (a time limit,\n";
+    s += "# pre-emption, scancel) a task writes its checkpoint and stops; submitting the\n";
+    s += "# study again (the same swarf sweep command) resumes it.\n";
+    s += "set -eu\n";
+    s += "case \"$SLURM_ARRAY_TASK_ID\" in\n";
+    for (k, v) in variants.iter().enumerate() {
+        let sets: Vec<String> = v.sets.iter().map(|x| format!("--set {}", quoted(x))).collect();
+        s += &format!(
+            "  {k}) dir={}; sets=({}) ;;\n",
+            quoted(&job.study.join(&v.name).display().to_string()),
+            sets.join(" ")
+        );
+    }
+    s += "  *) echo \"no variant $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n";
+    s += "threads=\"${SLURM_CPUS_PER_TASK:-1}\"\n";
+    s += "mkdir -p \"$dir\"\n";
+    let exe = quoted(&job.exe.display().to_string());
+    let every = format!("--checkpoint-every {} --log-every {}", job.checkpoint_every, job.log_every);
+    s += "if [ -f \"$dir/checkpoint.bin\" ]; then\n";
+    s += &format!("  exec {exe} resume \"$dir\" --threads \"$threads\" {every} >> \"$dir/log.txt\" 2>&1\n");
+    s += "else\n";
+    let case = job.case.as_ref().map(|c| quoted(&c.display().to_string()) + " ").unwrap_or_default();
+    s += &format!(
+        "  exec {exe} run {case}\"${{sets[@]}}\" --out \"$dir\" --threads \"$threads\" {every} >> \"$dir/log.txt\" 2>&1\n"
+    );
+    s += "fi\n";
+    Ok((s, tasks))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -333,6 +407,12 @@ mod tests {
         assert!(parse_vary("k").is_err());
         assert!(parse_vary("k=").is_err());
         assert!(parse_vary("=1").is_err());
+    }
+
+    #[test]
+    fn words_are_quoted_for_bash() {
+        assert_eq!(quoted("a=b,c"), "'a=b,c'");
+        assert_eq!(quoted("it's"), "'it'\\''s'");
     }
 
     #[test]
