@@ -199,3 +199,44 @@ fn a_checkpoint_with_any_byte_changed_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn sigterm_writes_a_checkpoint_stops_with_exit_4_and_the_resumed_run_is_unchanged() {
+    let exe = swarf_binary();
+    let (a, b) = (fresh("whole-term"), fresh("term"));
+    let out = run(&exe, &a, &["--checkpoint-every", "0"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let rows_total = std::fs::read_to_string(a.join("forces.csv")).unwrap().lines().count();
+    // No periodic checkpoints: the one there is written on SIGTERM.
+    let child = Command::new(&exe)
+        .arg("run")
+        .args(SMALL)
+        .arg("--out")
+        .arg(&b)
+        .args(["--checkpoint-every", "0"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let start = Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(b.join("forces.csv")).map(|t| t.lines().count()).unwrap_or(0);
+        if rows > rows_total / 3 {
+            let sent = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+            assert!(sent.success());
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(600), "no forces after 10 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(4), "{err}");
+    assert!(err.contains("checkpoint is written") && err.contains("swarf resume"), "{err}");
+    assert!(b.join("checkpoint.bin").exists() && !b.join("summary.json").exists());
+    let out = Command::new(&exe).arg("resume").arg(&b).output().expect("resume runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
+    assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
+    let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
+}
