@@ -157,6 +157,15 @@ fn bad_study_input_exits_2_naming_the_problem() {
     let (code, msg) = run(&["sweep", "default", "--vary", "contact.friction=0.3", "--set", "cut.distance=0.02e-3"], &d);
     assert_eq!(code, Some(2), "{msg}");
     assert!(msg.contains("a run of another case"), "{msg}");
+    // --slurm where there is no sbatch: the hint is --dry-run.
+    let o = Command::new(swarf_binary())
+        .args(["sweep", "default", "--vary", "contact.friction=0.3", "--slurm", "--out"])
+        .arg(fresh("nosbatch"))
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("sbatch is not on PATH") && text(&o).contains("--dry-run"), "{}", text(&o));
     // --collect and --status on a folder that is no study.
     for flag in ["--collect", "--status"] {
         let o = Command::new(swarf_binary()).args(["sweep", flag]).arg(&file).output().unwrap();

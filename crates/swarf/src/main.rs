@@ -404,13 +404,31 @@ fn sweep_status(dir: &std::path::Path) -> ExitCode {
         }
     };
     let mut counts = [0usize; 4];
+    // Run time left: the running ones' own estimates, and for those not started the mean
+    // wall time of the finished ones.
+    let (mut left, mut walls) = (0.0, Vec::new());
+    let left_of = |line: &str| -> Option<f64> {
+        let hms = line.rsplit(", ").next()?.strip_suffix(" left")?;
+        let p: Vec<f64> = hms.split(':').map(|x| x.parse().ok()).collect::<Option<_>>()?;
+        (p.len() == 3).then(|| p[0] * 3600.0 + p[1] * 60.0 + p[2])
+    };
     for (name, _) in &file.variants {
         let vdir = dir.join(name);
         let last = std::fs::read_to_string(vdir.join("log.txt"))
             .ok()
             .and_then(|t| t.lines().rev().find(|l| l.contains("% step")).map(|l| l.trim().to_string()));
+        if let Some(l) = last.as_deref().and_then(left_of) {
+            left += l;
+        }
         let (k, what) = match swarf::study::state(&vdir, None) {
-            Ok(State::Done) => (0, "done".to_string()),
+            Ok(State::Done) => {
+                let wall = std::fs::read_to_string(vdir.join("summary.json"))
+                    .ok()
+                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                    .and_then(|j| j["wall_seconds"].as_f64());
+                walls.extend(wall);
+                (0, "done".to_string())
+            }
             Ok(State::Resumable) => (1, format!("running or interrupted: {}", last.unwrap_or_default())),
             Ok(State::Failed(r)) => (2, format!("failed: {r}")),
             Ok(State::Fresh) if vdir.join("log.txt").is_file() => {
@@ -430,6 +448,15 @@ fn sweep_status(dir: &std::path::Path) -> ExitCode {
         counts[2],
         counts[3]
     );
+    if counts[1] + counts[3] > 0 {
+        let per = if walls.is_empty() { f64::NAN } else { walls.iter().sum::<f64>() / walls.len() as f64 };
+        let total = left + counts[3] as f64 * per;
+        println!(
+            "time left: about {} of run time in all (the running variants' estimates{}), to divide by the variants run at once",
+            hms(total),
+            if counts[3] > 0 { " and the finished ones' mean for those not started" } else { "" }
+        );
+    }
     ExitCode::SUCCESS
 }
 
