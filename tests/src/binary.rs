@@ -20,3 +20,16 @@ pub fn swarf_binary() -> PathBuf {
     let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>/deps/test");
     profile_dir.join(format!("swarf{}", std::env::consts::EXE_SUFFIX))
 }
+
+/// `--set` arguments for a small cut of the built-in case: 8 particles over the height,
+/// 0.1 mm of cut, four frames (seconds in the test profile).
+pub const SMALL_CUT: &[&str] = &[
+    "--set",
+    "workpiece.particles_over_height=8",
+    "--set",
+    "workpiece.length=0.6e-3",
+    "--set",
+    "cut.distance=0.1e-3",
+    "--set",
+    "output.frames=4",
+];

@@ -6,19 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use std::time::{Duration, Instant};
-use swarf_tests::binary::swarf_binary;
+use swarf_tests::binary::{SMALL_CUT, swarf_binary};
 
 /// A small cut: 8 particles over the height, 0.1 mm.
-const SMALL: &[&str] = &[
-    "--set",
-    "workpiece.particles_over_height=8",
-    "--set",
-    "workpiece.length=0.6e-3",
-    "--set",
-    "cut.distance=0.1e-3",
-    "--set",
-    "output.frames=4",
-];
+const SMALL: &[&str] = SMALL_CUT;
 
 fn fresh(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("swarf-{name}-{}", std::process::id()));

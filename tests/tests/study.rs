@@ -6,19 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use swarf_tests::binary::swarf_binary;
+use swarf_tests::binary::{SMALL_CUT, swarf_binary};
 
-/// A small cut of the built-in case: 8 particles over the height, 0.1 mm.
-const SMALL: &[&str] = &[
-    "--set",
-    "workpiece.particles_over_height=8",
-    "--set",
-    "workpiece.length=0.6e-3",
-    "--set",
-    "cut.distance=0.1e-3",
-    "--set",
-    "output.frames=4",
-];
+/// A small cut: 8 particles over the height, 0.1 mm.
+const SMALL: &[&str] = SMALL_CUT;
 /// Table columns that do not depend on timing.
 const COLUMNS: &str =
     "fc_mean_n_per_mm,ft_mean_n_per_mm,rake_face_temperature_chip_mean_k,mechanical_residual_rel,steps";
