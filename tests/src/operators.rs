@@ -219,13 +219,13 @@ fn surface_counts<const D: usize>(n: usize, jitter: f64, seeds: &[u64], refined:
     let mut counts = [0; 3];
     for &seed in seeds {
         let c = Cloud::<D>::square(n, jitter, seed);
-        let lambda = c.lambda(Par::Rayon);
-        let mut flags: Vec<bool> = lambda.iter().map(|&l| l < 0.75).collect();
-        if refined {
-            let h = 1.5 * c.dx;
-            swarf_ops::surface_refined(&c.rl, &lambda, 0.75, &c.vol, &c.nl, h, Par::Rayon, &mut flags);
+        // The production test (`swarf_thermal::Conduction`), or λ < 0.75 alone.
+        let mut cond = swarf_thermal::Conduction::<D>::new(0.75, 1.5 * c.dx);
+        if !refined {
+            cond.refine_with_h = None;
         }
-        for (k, &flag) in flags.iter().enumerate() {
+        cond.update_geometry(&c.vol, &c.nl, false, Par::Rayon);
+        for (k, &flag) in cond.surface().iter().enumerate() {
             // The lattice site's layer: its index distance to the nearest face.
             let mut rest = k;
             let mut layer = usize::MAX;

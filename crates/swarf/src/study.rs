@@ -33,8 +33,6 @@ pub struct StudyFile {
 pub struct Variant {
     /// Folder name inside the study folder (`k1=v1,k2=v2`).
     pub name: String,
-    /// The value of each varied key.
-    pub values: Vec<String>,
     /// The settings that make this variant (`--set` arguments: the study's, then its own).
     pub sets: Vec<String>,
     /// The resolved case, as `swarf run` writes it to the variant's `case.toml`.
@@ -132,9 +130,10 @@ pub fn threads_per_job(cores: usize, jobs: usize) -> usize {
 }
 
 /// Runs every variant not yet done, `jobs` at a time: resumes interrupted ones from their
-/// checkpoints, runs the rest afresh; reports on stdout as variants start and end. Returns
-/// the names of the variants that failed.
-pub fn execute(study: &Path, case_arg: &str, variants: &[Variant], exec: &Execution) -> Result<Vec<String>, String> {
+/// checkpoints, runs the rest afresh; reports on stdout as variants start and end. A
+/// variant that fails leaves its reason in its folder (`failed.txt`), where [`collect`]
+/// finds it.
+pub fn execute(study: &Path, case_arg: &str, variants: &[Variant], exec: &Execution) -> Result<(), String> {
     let mut queue = Vec::new();
     for v in variants {
         let dir = study.join(&v.name);
@@ -145,7 +144,6 @@ pub fn execute(study: &Path, case_arg: &str, variants: &[Variant], exec: &Execut
     }
     let mut queue = queue.into_iter();
     let mut running: Vec<(&Variant, Child, Instant)> = Vec::new();
-    let mut failed = Vec::new();
     loop {
         while running.len() < exec.jobs {
             let Some((v, resume)) = queue.next() else { break };
@@ -212,11 +210,10 @@ pub fn execute(study: &Path, case_arg: &str, variants: &[Variant], exec: &Execut
                 let reason = format!("{status}: {}", last_error(&dir.join("log.txt")));
                 let _ = std::fs::write(dir.join(FAILED), format!("{reason}\n"));
                 eprintln!("error: {}: {reason}", v.name);
-                failed.push(v.name.clone());
             }
         }
     }
-    Ok(failed)
+    Ok(())
 }
 
 /// The last line of a log that starts with "error", or its last line.
@@ -305,7 +302,7 @@ pub fn plan(
         let mut sets = set.to_vec();
         sets.extend(vary.iter().zip(values).map(|((k, _), v)| format!("{k}={v}")));
         let case = load(path.as_deref(), &sets)?;
-        variants.push(Variant { name: name.clone(), values: values.clone(), sets, text: case.to_toml() });
+        variants.push(Variant { name: name.clone(), sets, text: case.to_toml() });
     }
     let file = StudyFile { case: case_arg.to_string(), vary: vary.to_vec(), set: set.to_vec(), variants: cells };
     Ok((file, variants))
