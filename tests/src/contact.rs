@@ -313,10 +313,10 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     check("shear_cap", &s);
     r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
     r.num(case, "shear_cap_k_pa", k);
-    // The target is 5 %, not met: the contact layer is a free surface of the SPH block,
-    // and the pair forces across its half kernel carry less than its stress (on the
-    // lattice Σ_j 2 V_j ∂W/∂y over the half plane is 0.82 of 1/Δx); so reported
-    // (docs/verification.md).
+    // The target is 5 %, not met: the pair forces across the contact layer's half kernel
+    // carry less than its stress, and the block's odd and even layers slide through each
+    // other unseen by the SPH velocity gradient (a zero-energy mode); so reported
+    // (docs/verification.md, "Shear cap").
     r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
     r.expect(case, "stable", stable, true);
     // The books of a frictionless slide without XSPH: the tool and the load's work against
