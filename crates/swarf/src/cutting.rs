@@ -134,6 +134,19 @@ pub fn summary_keys() -> Vec<String> {
     }
 }
 
+/// The keys of `summary.json` that hold one number: the quantities a measurement can be
+/// compared with (`swarf fit`).
+pub fn numeric_summary_keys() -> Vec<String> {
+    let mut s = Summary { fmfs_share_chip: Some(0.0), fmfs_share_workpiece: Some(0.0), ..Summary::default() };
+    for k in &FORCE_COLUMNS[2..] {
+        s.force_split_mean_n_per_mm.insert(format!("{k}_mean_n_per_mm"), 0.0);
+    }
+    match serde_json::to_value(&s) {
+        Ok(serde_json::Value::Object(m)) => m.into_iter().filter(|(_, v)| v.is_number()).map(|(k, _)| k).collect(),
+        _ => Vec::new(),
+    }
+}
+
 fn add<const N: usize>(a: &mut [f64; N], b: &[f64; N]) {
     for (x, y) in a.iter_mut().zip(b) {
         *x += y;

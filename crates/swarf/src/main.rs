@@ -8,6 +8,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use swarf::case::Case;
 use swarf::cutting::{RunError, RunOptions, Summary, run_with};
 
+#[path = "cli/fit.rs"]
+mod fit;
+
 #[derive(Parser)]
 #[command(name = "swarf", version, about = "Orthogonal metal cutting with smoothed particle hydrodynamics")]
 struct Cli {
@@ -109,6 +112,46 @@ enum Command {
         /// With --slurm: write the script, do not submit it.
         #[arg(long, requires = "slurm")]
         dry_run: bool,
+    },
+    /// Identify case parameters from measured forces and temperatures: minimise χ² over
+    /// the box of the --free parameters, each evaluation one `swarf run` per measured
+    /// condition. Run again on the same --out, it resumes (and with a larger --budget,
+    /// goes on).
+    Fit {
+        /// The measured conditions (TOML): [[condition]] tables with case, set and
+        /// [condition.measured] key = { value, sd } (summary.json keys and units).
+        #[arg(long)]
+        measured: PathBuf,
+        /// KEY=LO..HI: a real-valued case field to identify and its range (repeatable).
+        #[arg(long = "free", value_name = "KEY=LO..HI")]
+        free: Vec<String>,
+        /// At most this many evaluations.
+        #[arg(long, default_value_t = 30)]
+        budget: usize,
+        /// The optimiser (default: brent for one free parameter, nelder-mead for more).
+        #[arg(long, value_enum)]
+        method: Option<swarf::fit::Method>,
+        /// Fit folder: fit.csv, fit.json, fit.png, case.toml, and eNNNN/cK per run.
+        #[arg(long, default_value = "fit")]
+        out: PathBuf,
+        /// Runs at once.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Cores the fit may use, shared between the jobs (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Each run writes a checkpoint every this many seconds of wall time; 0: never.
+        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+        checkpoint_every: f64,
+        /// Each run writes a progress line to its log.txt every this many seconds.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+        log_every: f64,
+        /// Run each batch of evaluations as a Slurm job array (sbatch --wait) instead.
+        #[arg(long, conflicts_with = "jobs")]
+        slurm: bool,
+        /// An option for sbatch (repeatable), as for swarf sweep.
+        #[arg(long = "slurm-arg", value_name = "ARG", allow_hyphen_values = true, requires = "slurm")]
+        slurm_args: Vec<String>,
     },
     /// (Re)make the PNG plots of a run from the files in its output directory.
     Plot {
@@ -229,7 +272,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
         return ExitCode::from(1);
     }
     if let Some((args, dry_run)) = &a.slurm {
-        return sweep_slurm(&a, case_arg, &variants, args, *dry_run, log_every);
+        return sweep_slurm(&a, &variants, args, *dry_run, log_every);
     }
     let cores = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let exec = swarf::study::Execution {
@@ -246,7 +289,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
         log_every,
     };
     println!("{} variants, {} at once, {} thread(s) each", variants.len(), a.jobs.min(variants.len()), exec.threads);
-    if let Err(e) = swarf::study::execute(&a.out, case_arg, &variants, &exec) {
+    if let Err(e) = swarf::study::execute(&a.out, &variants, &exec) {
         return fail(e);
     }
     write_comparison(&a.out, &file, &columns)
@@ -256,7 +299,6 @@ fn sweep(a: SweepArgs) -> ExitCode {
 /// (unless `dry_run`) submitted.
 fn sweep_slurm(
     a: &SweepArgs,
-    case_arg: &str,
     variants: &[swarf::study::Variant],
     args: &[String],
     dry_run: bool,
@@ -278,10 +320,8 @@ fn sweep_slurm(
         return ExitCode::from(2);
     }
     let study = absolute(&a.out);
-    let case_path = (case_arg != "default").then(|| absolute(std::path::Path::new(case_arg)));
     let job = swarf::study::SlurmJob {
         exe,
-        case: case_path,
         study: study.clone(),
         sbatch_args: args.to_vec(),
         checkpoint_every: a.checkpoint_every,
@@ -579,6 +619,30 @@ fn main() -> ExitCode {
             let slurm = slurm.then_some((slurm_args, dry_run));
             sweep(SweepArgs { case, vary, sets, out, jobs, threads, checkpoint_every, log_every, columns, slurm })
         }
+        Command::Fit {
+            measured,
+            free,
+            budget,
+            method,
+            out,
+            jobs,
+            threads,
+            checkpoint_every,
+            log_every,
+            slurm,
+            slurm_args,
+        } => fit::fit(fit::FitArgs {
+            measured,
+            free,
+            budget,
+            method,
+            out,
+            jobs,
+            threads,
+            checkpoint_every,
+            log_every,
+            slurm: slurm.then_some(slurm_args),
+        }),
         Command::Run { case, out, sets, threads: n, checkpoint_every, log_every, unsafe_time_step_factor } => {
             if let Err(code) = threads(n).and_then(|()| out_folder(&out)) {
                 return code;

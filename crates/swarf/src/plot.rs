@@ -294,3 +294,52 @@ fn bars_to(path: &Path, title: &str, categories: &[String], ylabel: &str, series
     root.present()?;
     Ok(())
 }
+
+/// Side-by-side scatter panels of a fit's objective on a log axis: against the
+/// evaluation's index, then against each free parameter (`params[k]` the values of the
+/// k-th, `names[k]` its label); the best point in red.
+pub fn fit_panels(path: &Path, objective: &[f64], params: &[Vec<f64>], names: &[String]) -> PlotResult {
+    atomic(path, |tmp| fit_panels_to(tmp, objective, params, names))
+}
+
+fn fit_panels_to(path: &Path, objective: &[f64], params: &[Vec<f64>], names: &[String]) -> PlotResult {
+    ensure_font();
+    let ok: Vec<usize> = (0..objective.len()).filter(|&i| objective[i].is_finite() && objective[i] > 0.0).collect();
+    if ok.is_empty() {
+        return Err("no evaluation with a positive objective to plot".into());
+    }
+    let best = ok.iter().copied().min_by(|&a, &b| objective[a].total_cmp(&objective[b])).unwrap_or(0);
+    let (y0, y1) = ok.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &i| (lo.min(objective[i]), hi.max(objective[i])));
+    let (y0, y1) = (y0 / 1.5, (y1 * 1.5).max(y0 * 10.0));
+    let panels = 1 + names.len();
+    let root = BitMapBackend::new(path, (500 * panels as u32, 480)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let areas = root.split_evenly((1, panels));
+    for (k, area) in areas.iter().enumerate() {
+        let (xs, label): (Vec<f64>, String) = if k == 0 {
+            ((1..=objective.len()).map(|i| i as f64).collect(), "evaluation".into())
+        } else {
+            (params[k - 1].clone(), names[k - 1].clone())
+        };
+        let (mut x0, mut x1) =
+            ok.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| (lo.min(xs[i]), hi.max(xs[i])));
+        if x1 <= x0 {
+            (x0, x1) = (x0 - 0.5, x1 + 0.5);
+        }
+        let pad = 0.05 * (x1 - x0);
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                if k == 0 { "χ² by evaluation".to_string() } else { format!("χ² against {label}") },
+                ("sans-serif", 20),
+            )
+            .margin(14)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0 - pad..x1 + pad, (y0..y1).log_scale())?;
+        chart.configure_mesh().x_desc(label).y_desc("χ²").label_style(("sans-serif", 14)).draw()?;
+        chart.draw_series(ok.iter().map(|&i| Circle::new((xs[i], objective[i]), 4, BLUE.filled())))?;
+        chart.draw_series(std::iter::once(Circle::new((xs[best], objective[best]), 6, RED.filled())))?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -29,10 +29,12 @@ pub struct StudyFile {
     pub variants: Vec<(String, Vec<String>)>,
 }
 
-/// One variant to run: its folder, the values of the varied keys and its case.
+/// One variant to run: its folder, its case and the settings that make it.
 pub struct Variant {
-    /// Folder name inside the study folder (`k1=v1,k2=v2`).
+    /// Folder name inside the study folder (`k1=v1,k2=v2`; may hold a `/`).
     pub name: String,
+    /// The case file; `None`: the built-in default.
+    pub case: Option<PathBuf>,
     /// The settings that make this variant (`--set` arguments: the study's, then its own).
     pub sets: Vec<String>,
     /// The resolved case, as `swarf run` writes it to the variant's `case.toml`.
@@ -133,7 +135,7 @@ pub fn threads_per_job(cores: usize, jobs: usize) -> usize {
 /// checkpoints, runs the rest afresh; reports on stdout as variants start and end. A
 /// variant that fails leaves its reason in its folder (`failed.txt`), where [`collect`]
 /// finds it.
-pub fn execute(study: &Path, case_arg: &str, variants: &[Variant], exec: &Execution) -> Result<(), String> {
+pub fn execute(study: &Path, variants: &[Variant], exec: &Execution) -> Result<(), String> {
     let mut queue = Vec::new();
     for v in variants {
         let dir = study.join(&v.name);
@@ -161,8 +163,8 @@ pub fn execute(study: &Path, case_arg: &str, variants: &[Variant], exec: &Execut
                 cmd.arg("resume").arg(&dir);
             } else {
                 cmd.arg("run");
-                if case_arg != "default" {
-                    cmd.arg(case_arg);
+                if let Some(case) = &v.case {
+                    cmd.arg(case);
                 }
                 for s in &v.sets {
                     cmd.arg("--set").arg(s);
@@ -302,7 +304,7 @@ pub fn plan(
         let mut sets = set.to_vec();
         sets.extend(vary.iter().zip(values).map(|((k, _), v)| format!("{k}={v}")));
         let case = load(path.as_deref(), &sets)?;
-        variants.push(Variant { name: name.clone(), sets, text: case.to_toml() });
+        variants.push(Variant { name: name.clone(), case: path.clone(), sets, text: case.to_toml() });
     }
     let file = StudyFile { case: case_arg.to_string(), vary: vary.to_vec(), set: set.to_vec(), variants: cells };
     Ok((file, variants))
@@ -312,8 +314,6 @@ pub fn plan(
 pub struct SlurmJob {
     /// The swarf program (an absolute path: the tasks run wherever Slurm puts them).
     pub exe: PathBuf,
-    /// The case file (absolute); `None`: the built-in default.
-    pub case: Option<PathBuf>,
     /// The study folder (absolute).
     pub study: PathBuf,
     /// Options for sbatch, one `#SBATCH` line each.
@@ -357,11 +357,17 @@ pub fn slurm_script(job: &SlurmJob, variants: &[Variant]) -> Result<(String, Str
     s += "set -eu\n";
     s += "case \"$SLURM_ARRAY_TASK_ID\" in\n";
     for (k, v) in variants.iter().enumerate() {
-        let sets: Vec<String> = v.sets.iter().map(|x| format!("--set {}", quoted(x))).collect();
+        // The case file, absolute (the tasks run wherever Slurm puts them), or none.
+        let case = v.case.as_deref().map(|c| std::path::absolute(c).unwrap_or_else(|_| c.to_path_buf()));
+        let args: Vec<String> = case
+            .map(|c| quoted(&c.display().to_string()))
+            .into_iter()
+            .chain(v.sets.iter().map(|x| format!("--set {}", quoted(x))))
+            .collect();
         s += &format!(
-            "  {k}) dir={}; sets=({}) ;;\n",
+            "  {k}) dir={}; args=({}) ;;\n",
             quoted(&job.study.join(&v.name).display().to_string()),
-            sets.join(" ")
+            args.join(" ")
         );
     }
     s += "  *) echo \"no variant $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n";
@@ -372,9 +378,8 @@ pub fn slurm_script(job: &SlurmJob, variants: &[Variant]) -> Result<(String, Str
     s += "if [ -f \"$dir/checkpoint.bin\" ]; then\n";
     s += &format!("  exec {exe} resume \"$dir\" --threads \"$threads\" {every} >> \"$dir/log.txt\" 2>&1\n");
     s += "else\n";
-    let case = job.case.as_ref().map(|c| quoted(&c.display().to_string()) + " ").unwrap_or_default();
     s += &format!(
-        "  exec {exe} run {case}\"${{sets[@]}}\" --out \"$dir\" --threads \"$threads\" {every} >> \"$dir/log.txt\" 2>&1\n"
+        "  exec {exe} run \"${{args[@]}}\" --out \"$dir\" --threads \"$threads\" {every} >> \"$dir/log.txt\" 2>&1\n"
     );
     s += "fi\n";
     Ok((s, tasks))
