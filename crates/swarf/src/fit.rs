@@ -253,8 +253,11 @@ struct Book<'a> {
 }
 
 impl Book<'_> {
+    /// The parameters at `z`, each coordinate first rounded to a multiple of 10⁻⁹: points
+    /// the optimiser reaches by different arithmetic (0.91 and 0.91 − 1 ulp) are one
+    /// evaluation, not two.
     fn params(&self, z: &[f64]) -> Vec<f64> {
-        self.free.iter().zip(z).map(|(f, z)| f.at(*z)).collect()
+        self.free.iter().zip(z).map(|(f, z)| f.at((z * 1e9).round() / 1e9)).collect()
     }
 
     /// Evaluates the points of `zs` not evaluated yet, as one batch (within the budget),
@@ -745,7 +748,11 @@ impl Evaluator for Runs<'_> {
                     let path = self.dir.join(format!("e{:04}.sbatch", first + 1));
                     crate::vtk::write_atomic(&path, script.as_bytes())
                         .map_err(|e| format!("{}: {e}", path.display()))?;
-                    println!("== evaluations {}–{}: job array {}", first + 1, first + batch.len(), path.display());
+                    let which = match batch.len() {
+                        1 => format!("evaluation {}", first + 1),
+                        n => format!("evaluations {}–{}", first + 1, first + n),
+                    };
+                    println!("== {which}: job array {}", path.display());
                     let o = std::process::Command::new(&s.sbatch)
                         .arg("--wait")
                         .arg(&path)
