@@ -53,6 +53,7 @@ fn status_code(status: std::io::Result<std::process::ExitStatus>, what: &str) ->
 const LAYERS: &[(&str, u32)] = &[
     ("swarf-kernel", 0),
     ("swarf-material", 0),
+    ("swarf-chip", 0),
     ("swarf-ops", 1),
     ("swarf-thermal", 2),
     ("swarf-solid", 3),

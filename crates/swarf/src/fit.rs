@@ -704,7 +704,10 @@ impl Runs<'_> {
                 match json[key.as_str()].as_f64() {
                     Some(x) if x.is_finite() => values.push(x),
                     _ => {
-                        return Ok(Outcome::Failed(format!("condition {}: summary.json has no value for {key}", k + 1)));
+                        return Ok(Outcome::Failed(format!(
+                            "condition {}: summary.json has no value for {key}",
+                            k + 1
+                        )));
                     }
                 }
             }
