@@ -188,6 +188,14 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
     assert_eq!(lines.next(), Some("time_s,s_mm,normal_traction_mpa,shear_traction_mpa,contacts,slip_fraction"));
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     assert!(!rows.is_empty() && rows.iter().all(|r| r.len() == 6 && r[2] > 0.0 && r[3] >= 0.0));
+    // chip.csv has its header, and the chip's keys are in the summary (numbers, or null
+    // for a chip too coarse to measure).
+    let chip = std::fs::read_to_string(out.join("chip.csv")).unwrap();
+    assert!(chip.starts_with(swarf::chip::CSV_HEADER), "{chip}");
+    for key in ["chip_thickness_mean_mm", "chip_segmentation_degree", "shear_angle_deg", "serration_frequency_hz"] {
+        assert!(summary[key].is_number() || summary[key].is_null(), "{key}: {}", summary[key]);
+    }
+    assert!(summary["chip_segmented"].is_boolean());
     let back = Case::load(&out.join("case.toml"), &[]).unwrap();
     assert_eq!(back.workpiece.particles_over_height, 6);
     let _ = std::fs::remove_dir_all(&out);

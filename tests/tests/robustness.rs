@@ -82,6 +82,7 @@ fn killed_and_resumed_equals_uninterrupted() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
     assert_eq!(std::fs::read(a.join("rake.csv")).unwrap(), std::fs::read(b.join("rake.csv")).unwrap());
+    assert_eq!(std::fs::read(a.join("chip.csv")).unwrap(), std::fs::read(b.join("chip.csv")).unwrap());
     let (fa, fb) = (frames(&a), frames(&b));
     assert_eq!(fa.len(), fb.len());
     for (x, y) in fa.iter().zip(&fb) {
@@ -141,6 +142,7 @@ fn one_and_two_threads_write_the_same_forces() {
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }
     assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
+    assert_eq!(std::fs::read(a.join("chip.csv")).unwrap(), std::fs::read(b.join("chip.csv")).unwrap());
     assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
@@ -228,6 +230,7 @@ fn sigterm_writes_a_checkpoint_stops_with_exit_4_and_the_resumed_run_is_unchange
     let out = Command::new(&exe).arg("resume").arg(&b).output().expect("resume runs");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
+    assert_eq!(std::fs::read(a.join("chip.csv")).unwrap(), std::fs::read(b.join("chip.csv")).unwrap());
     assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }

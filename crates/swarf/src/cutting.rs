@@ -73,6 +73,35 @@ pub struct Summary {
     /// lower end, measured along the face \[mm\]. A chip that curls away from the face has
     /// contact_length_mm well below this.
     pub chip_height_mm: f64,
+    /// The chip's thickness normal to its mid-line, mean over its stations beyond one
+    /// thickness from the root, mean over the frames of the steady window (`chip.csv`;
+    /// null without a chip) \[mm\].
+    pub chip_thickness_mean_mm: f64,
+    /// The largest station thickness, as the mean \[mm\].
+    pub chip_thickness_max_mm: f64,
+    /// The smallest station thickness, as the mean \[mm\].
+    pub chip_thickness_min_mm: f64,
+    /// Schulz's degree of segmentation G_s = (h_max − h_min)/h_max over the teeth (0 with
+    /// fewer than two), mean over the steady frames [–].
+    pub chip_segmentation_degree: f64,
+    /// Teeth per frame (thickness peaks of at least 2 Δx), mean over the steady frames.
+    pub chip_teeth: f64,
+    /// G_s ≥ 0.1 over at least three teeth, on the steady frames' means.
+    pub chip_segmented: bool,
+    /// Mean tooth spacing along the chip \[mm\]; null without two teeth.
+    pub chip_segment_pitch_mm: f64,
+    /// Radius of the circle through the mid-line (Kåsa's fit) \[mm\]; null for a straight
+    /// chip.
+    pub chip_curl_radius_mm: f64,
+    /// Mean spacing of the peaks of plastic strain along the chip \[mm\]; null without two.
+    pub chip_shear_band_spacing_mm: f64,
+    /// The shear angle of the chip's compression, tan φ = r cos γ / (1 − r sin γ) with
+    /// r = t_u / `chip_thickness_mean_mm` \[°\].
+    pub shear_angle_deg: f64,
+    /// `chip_thickness_mean_mm` over the uncut chip thickness t_u [–].
+    pub chip_compression_ratio: f64,
+    /// The dominant frequency of F_c over the steady window (`forces.csv`) \[Hz\].
+    pub serration_frequency_hz: f64,
     /// The share of the chip's particles (workpiece particles above the uncut surface,
     /// y > H + Δx/2) whose Laplacian is FMFS, mean over the force samples of the steady
     /// window [–]; null without chip particles. Zero under the reference model.
@@ -359,7 +388,7 @@ pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> Pro
         if (0.0..=tu).contains(&s) && d > 0.0 && d <= 2.0 * dx {
             chip.push(solid.p.temp[i]);
         }
-        if (tu..=3.0 * tu).contains(&s) && d > 0.0 && solid.p.x[i].y > case.workpiece.height + 0.5 * dx {
+        if (tu..=3.0 * tu).contains(&s) && d > 0.0 && crate::chip::is_chip(case, solid.p.x[i]) {
             thickness = thickness.max(d + 0.5 * dx);
         }
     }
@@ -383,15 +412,14 @@ pub fn rake_face_probe(case: &Case, solid: &Solid, contact: &ToolContact) -> Pro
 
 /// The shares of the chip's particles and of all workpiece particles whose Laplacian is
 /// FMFS at the last conduction evaluation: [chip, workpiece], NaN where a set is empty. The
-/// chip: workpiece particles above the uncut surface (y > H + Δx/2).
+/// chip: [`crate::chip::is_chip`].
 pub fn fmfs_shares(case: &Case, solid: &Solid) -> [f64; 2] {
     let Some(th) = solid.thermal.as_ref() else { return [f64::NAN; 2] };
-    let top = case.workpiece.height + 0.5 * case.dx();
     let (mut chip, mut chip_fmfs, mut fmfs) = (0usize, 0usize, 0usize);
     for i in 0..solid.p.len() {
         let used = th.uses_fmfs(i);
         fmfs += usize::from(used);
-        if solid.p.x[i].y > top {
+        if crate::chip::is_chip(case, solid.p.x[i]) {
             chip += 1;
             chip_fmfs += usize::from(used);
         }
@@ -495,6 +523,7 @@ struct Driver {
     wall_before: f64,
     forces_bytes: u64,
     rake_bytes: u64,
+    chip_bytes: u64,
     /// Sums of the rake-face probe (chip side, tool side) over the steady samples.
     probe_sum: [f64; 2],
     /// Their squares.
@@ -618,6 +647,7 @@ pub fn run_with(
         next_sample: t_end / case.output.force_samples as f64,
         forces_bytes: logs.write_header(out, Logs::FORCES)?,
         rake_bytes: logs.write_header(out, Logs::RAKE)?,
+        chip_bytes: logs.write_header(out, Logs::CHIP)?,
         ..Driver::new(rake_bins(case))
     };
     let series = VtuSeries::new(out, "cut");
@@ -655,7 +685,7 @@ pub fn resume(
         Ok((driver, frames, solid, contact))
     })();
     let (driver, frames, solid, contact) = restored.map_err(RunError::Checkpoint)?;
-    let logs = Logs::reopen(out, [driver.forces_bytes, driver.rake_bytes])?;
+    let logs = Logs::reopen(out, [driver.forces_bytes, driver.rake_bytes, driver.chip_bytes])?;
     let series = VtuSeries::resume(out, "cut", frames);
     let summary = drive(&case, &text, out, opts, solid, contact, driver, series, logs, progress)?;
     Ok((case, summary))
@@ -666,39 +696,41 @@ fn rake_bins(case: &Case) -> usize {
     (case.tool.size / case.dx()).ceil() as usize + 1
 }
 
-/// The files a run appends rows to as it goes: forces.csv and rake.csv.
+/// The files a run appends rows to as it goes: forces.csv, rake.csv and chip.csv.
 struct Logs {
-    files: [std::fs::File; 2],
+    files: [std::fs::File; 3],
 }
 
 impl Logs {
     const FORCES: usize = 0;
     const RAKE: usize = 1;
-    const NAMES: [&str; 2] = ["forces.csv", "rake.csv"];
+    const CHIP: usize = 2;
+    const NAMES: [&str; 3] = ["forces.csv", "rake.csv", "chip.csv"];
 
     fn create(out: &Path) -> Result<Self, RunError> {
         let open = |name: &str| {
             let path = out.join(name);
             std::fs::File::create(&path).map_err(io(&path))
         };
-        Ok(Self { files: [open(Self::NAMES[0])?, open(Self::NAMES[1])?] })
+        Ok(Self { files: [open(Self::NAMES[0])?, open(Self::NAMES[1])?, open(Self::NAMES[2])?] })
     }
 
     /// Opens the files of a run to resume, cut back to the lengths its checkpoint
     /// recorded: rows written after the checkpoint are written again.
-    fn reopen(out: &Path, lengths: [u64; 2]) -> Result<Self, RunError> {
+    fn reopen(out: &Path, lengths: [u64; 3]) -> Result<Self, RunError> {
         let open = |k: usize| {
             let path = out.join(Self::NAMES[k]);
             let mut f = std::fs::OpenOptions::new().write(true).open(&path).map_err(io(&path))?;
             f.set_len(lengths[k]).and_then(|()| f.seek(std::io::SeekFrom::End(0)).map(|_| ())).map_err(io(&path))?;
             Ok::<_, RunError>(f)
         };
-        Ok(Self { files: [open(0)?, open(1)?] })
+        Ok(Self { files: [open(0)?, open(1)?, open(2)?] })
     }
 
     fn header(k: usize) -> String {
         match k {
             Self::FORCES => format!("time_s,cut_length_mm,{}\n", FORCE_COLUMNS.join(",")),
+            Self::CHIP => crate::chip::CSV_HEADER.to_string(),
             _ => "time_s,s_mm,normal_traction_mpa,shear_traction_mpa,contacts,slip_fraction\n".into(),
         }
     }
@@ -784,6 +816,9 @@ fn drive_in_pool(
             let path = out.join("cut.pvd");
             frame(&mut series, &solid, &contact).map_err(io(&path))?;
             d.next_frame += frame_dt;
+            let rows = crate::chip::csv_rows(solid.time, solid.time * vc * 1e3, &crate::chip::stations(case, &solid));
+            logs.write(out, Logs::CHIP, &rows)?;
+            d.chip_bytes += rows.len() as u64;
             if d.rake_steps[0] > 0 {
                 let rows = rake_rows(solid.time, &d.rake_frame, d.rake_steps[0], dx);
                 logs.write(out, Logs::RAKE, &rows)?;
@@ -857,6 +892,15 @@ fn drive_in_pool(
         let rows = rake_rows(solid.time, &d.rake_frame, d.rake_steps[0], dx);
         logs.write(out, Logs::RAKE, &rows)?;
     }
+    let rows = crate::chip::csv_rows(solid.time, solid.time * vc * 1e3, &crate::chip::stations(case, &solid));
+    logs.write(out, Logs::CHIP, &rows)?;
+    // The chip's morphology and the serration frequency from the files as written: the
+    // same whether the run was resumed or not.
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).map_err(io(&out.join(name)));
+    let morph = crate::chip::summarise(&read("chip.csv")?, steady_from, dx);
+    let m = |f: fn(&crate::chip::Morphology) -> f64| morph.as_ref().map_or(f64::NAN, f);
+    let tu = case.workpiece.uncut_chip_thickness;
+    let t_c = m(|x| x.thickness_mean);
     let wall = d.wall_before + start.elapsed().as_secs_f64();
     let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
@@ -899,6 +943,18 @@ fn drive_in_pool(
         chip_thickness_mm: probe.chip_thickness * 1e3,
         contact_length_mm: probe.contact_length * 1e3,
         chip_height_mm: probe.chip_height * 1e3,
+        chip_thickness_mean_mm: t_c * 1e3,
+        chip_thickness_max_mm: m(|x| x.thickness_max) * 1e3,
+        chip_thickness_min_mm: m(|x| x.thickness_min) * 1e3,
+        chip_segmentation_degree: m(|x| x.segmentation_degree),
+        chip_teeth: m(|x| x.teeth),
+        chip_segmented: morph.is_some_and(|x| x.segmentation_degree >= 0.1 && x.teeth >= 3.0),
+        chip_segment_pitch_mm: m(|x| x.segment_pitch) * 1e3,
+        chip_curl_radius_mm: m(|x| x.curl_radius) * 1e3,
+        chip_shear_band_spacing_mm: m(|x| x.shear_band_spacing) * 1e3,
+        shear_angle_deg: swarf_chip::shear_angle(tu, t_c, case.tool.rake_angle_deg.to_radians()).to_degrees(),
+        chip_compression_ratio: t_c / tu,
+        serration_frequency_hz: crate::chip::serration_frequency(&read("forces.csv")?, steady_from),
         fmfs_share_chip: (d.fmfs_n[0] > 0).then(|| d.fmfs_sum[0] / d.fmfs_n[0] as f64),
         fmfs_share_workpiece: (d.fmfs_n[1] > 0).then(|| d.fmfs_sum[1] / d.fmfs_n[1] as f64),
         max_temperature_k: solid.p.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max),

@@ -6,6 +6,7 @@
 //! studies ([`study`]), parameter identification ([`fit`]), and the `swarf` command. The solid's modules are re-exported under their own names.
 
 pub mod case;
+pub mod chip;
 pub mod cutting;
 pub mod fit;
 pub mod plot;
