@@ -46,8 +46,9 @@ fn a_fit_gives_the_same_evaluations_on_one_and_two_jobs_and_resumes() {
     let d = fresh("jobs");
     let m =
         measured(&d, "fc_mean_n_per_mm = { value = 150.0, sd = 3.0 }\nft_mean_n_per_mm = { value = 40.0, sd = 0.8 }");
-    // Nelder–Mead's first batch is its simplex: two points, run at once on two jobs.
-    let nm = ["--method", "nelder-mead", "--budget", "3"];
+    // Nelder–Mead's first batch is its starting design: three points, two at a time on
+    // two jobs.
+    let nm = ["--method", "nelder-mead", "--budget", "5"];
     let one = fit(&m, &d.join("one"), &[&nm[..], &["--jobs", "1"]].concat());
     assert!(one.status.success(), "{}", text(&one));
     let two = fit(&m, &d.join("two"), &[&nm[..], &["--jobs", "2"]].concat());
@@ -56,13 +57,16 @@ fn a_fit_gives_the_same_evaluations_on_one_and_two_jobs_and_resumes() {
     let csv2 = std::fs::read_to_string(d.join("two/fit.csv")).unwrap();
     assert_eq!(csv1, csv2, "fit.csv differs between one and two jobs");
     let rows: Vec<&str> = csv1.lines().collect();
-    assert_eq!(rows.len(), 4, "{csv1}");
+    assert_eq!(rows.len(), 6, "{csv1}");
     assert_eq!(
         rows[0],
         "evaluation,contact.friction,c1.fc_mean_n_per_mm,c1.fc_mean_n_per_mm.residual,c1.ft_mean_n_per_mm,c1.ft_mean_n_per_mm.residual,objective,status"
     );
-    // The simplex: 0.3 and 0.7 of the range.
-    assert!(rows[1].starts_with("1,0.37,") && rows[2].starts_with("2,0.73,"), "{csv1}");
+    // The design: 1/6, 1/2 and 5/6 of the range (to 10⁻⁹ of it).
+    for (k, mu) in [0.25, 0.55, 0.85].into_iter().enumerate() {
+        let got: f64 = rows[k + 1].split(',').nth(1).unwrap().parse().unwrap();
+        assert!((got - mu).abs() < 1e-8, "{csv1}");
+    }
     assert!(rows.iter().skip(1).all(|r| r.ends_with(",ok")), "{csv1}");
     // Each residual is (simulated − measured)/sd, and χ² their sum of squares.
     let cells: Vec<f64> = rows[1].split(',').skip(1).take(6).map(|c| c.parse().unwrap()).collect();
@@ -75,18 +79,18 @@ fn a_fit_gives_the_same_evaluations_on_one_and_two_jobs_and_resumes() {
     let lowest =
         rows[1..].iter().map(|r| r.split(',').nth(6).unwrap().parse::<f64>().unwrap()).fold(f64::INFINITY, f64::min);
     assert_eq!(json["objective"].as_f64().unwrap(), lowest);
-    assert_eq!(json["evaluations"], 3);
+    assert_eq!(json["evaluations"], 5);
     assert_eq!(json["resolution"][0]["particles_over_height"], 8);
     assert!(d.join("one/fit.png").is_file());
     let case = std::fs::read_to_string(d.join("one/case.toml")).unwrap();
     assert!(case.contains(&format!("friction = {best:?}")), "{case}");
-    // Run again with a larger budget: the three evaluations are read, not repeated, and
+    // Run again with a larger budget: the five evaluations are read, not repeated, and
     // the fit goes on from where it stood.
-    let more = fit(&m, &d.join("one"), &[&nm[..3], &["4", "--jobs", "1"]].concat());
+    let more = fit(&m, &d.join("one"), &[&nm[..3], &["6", "--jobs", "1"]].concat());
     assert!(more.status.success(), "{}", text(&more));
     assert_eq!(text(&more).matches("started").count(), 1, "{}", text(&more));
     let csv3 = std::fs::read_to_string(d.join("one/fit.csv")).unwrap();
-    assert!(csv3.starts_with(&csv1) && csv3.lines().count() == 5, "{csv3}");
+    assert!(csv3.starts_with(&csv1) && csv3.lines().count() == 7, "{csv3}");
     // A fit folder is resumed only by the same fit.
     let other = fit(&m, &d.join("one"), &["--budget", "4"]);
     assert_eq!(other.status.code(), Some(2), "{}", text(&other));
@@ -130,7 +134,7 @@ fn bad_fit_input_exits_2_naming_the_problem() {
                 "--budget",
                 "3",
             ],
-            "--budget 3: nelder-mead needs at least 4 evaluations for 2 free parameters",
+            "--budget 3: nelder-mead needs at least 12 evaluations for 2 free parameters",
         ),
         (vec!["--measured", "/nonexistent.toml", "--free", "contact.friction=0.1..1"], "--measured /nonexistent.toml"),
     ] {

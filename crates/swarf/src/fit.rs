@@ -186,12 +186,12 @@ impl Method {
     }
 
     /// The smallest budget (evaluations) that lets the method take a step for `n` free
-    /// parameters: Brent's first point and two steps; Nelder–Mead's n + 1 vertices and a
-    /// reflection.
+    /// parameters: Brent's first point and two steps; Nelder–Mead's starting design, the
+    /// n other vertices of its simplex and a reflection.
     pub fn min_budget(self, n: usize) -> usize {
         match self {
             Method::Brent => 3,
-            Method::NelderMead => n + 2,
+            Method::NelderMead => starting_design(n).len() + n + 1,
         }
     }
 }
@@ -333,14 +333,38 @@ impl CostFunction for SimplexCost<'_, '_> {
     }
 }
 
-/// The initial simplex of Nelder–Mead in the unit box: 0.3 on every axis, and for each
-/// axis the vertex 0.4 further along it.
-pub fn initial_simplex(n: usize) -> Vec<Vec<f64>> {
-    let base = vec![0.3; n];
-    std::iter::once(base.clone())
-        .chain((0..n).map(|i| {
-            let mut v = base.clone();
-            v[i] += 0.4;
+/// The starting design of Nelder–Mead in the unit box, one batch: for up to three
+/// parameters the grid of 1/6, 1/2 and 5/6 on every axis (3ⁿ points), for more the
+/// centre and the points 1/3 from it along each axis (2n + 1).
+pub fn starting_design(n: usize) -> Vec<Vec<f64>> {
+    if n <= 3 {
+        let mut pts: Vec<Vec<f64>> = vec![Vec::new()];
+        for _ in 0..n {
+            pts = pts.iter().flat_map(|p| [1.0 / 6.0, 0.5, 5.0 / 6.0].map(|z| [p.clone(), vec![z]].concat())).collect();
+        }
+        pts
+    } else {
+        let centre = vec![0.5; n];
+        std::iter::once(centre.clone())
+            .chain((0..n).flat_map(|i| {
+                [-1.0 / 3.0, 1.0 / 3.0].map(|d| {
+                    let mut v = centre.clone();
+                    v[i] += d;
+                    v
+                })
+            }))
+            .collect()
+    }
+}
+
+/// The simplex Nelder–Mead starts from: the design's point `best` and, for each axis, the
+/// point 1/3 of the box from it towards the centre (so inside the box; on the grid of
+/// [`starting_design`] a point of the grid).
+pub fn initial_simplex(best: &[f64]) -> Vec<Vec<f64>> {
+    std::iter::once(best.to_vec())
+        .chain((0..best.len()).map(|i| {
+            let mut v = best.to_vec();
+            v[i] += if v[i] <= 0.5 { 1.0 / 3.0 } else { -1.0 / 3.0 };
             v
         }))
         .collect()
@@ -348,8 +372,9 @@ pub fn initial_simplex(n: usize) -> Vec<Vec<f64>> {
 
 /// Minimises χ² over the box of `free` with `method` in at most `budget` evaluations.
 /// Returns every evaluation in the order the optimiser asked for it; the optimiser stops
-/// when it has converged (Brent: the bracket within 10⁻³ of the range; Nelder–Mead: the
-/// standard deviation of χ² over the simplex below 10⁻²) or the budget is spent.
+/// when it has converged (Brent: the bracket within 10⁻³ of the range; Nelder–Mead,
+/// started from the best point of [`starting_design`]: the standard deviation of χ² over
+/// the simplex below 10⁻²) or the budget is spent.
 pub fn minimise(
     method: Method,
     free: &[Free],
@@ -377,8 +402,18 @@ pub fn minimise(
             Executor::new(Cost(&book), solver).configure(|s| s.max_iters(iters)).timer(false).run().map(|_| ())
         }
         Method::NelderMead => {
-            let simplex = initial_simplex(free.len());
-            // The simplex's vertices are one batch.
+            // The starting design as one batch; the simplex from its best point (the first
+            // of equals), its other vertices a second batch.
+            let design = starting_design(free.len());
+            book.borrow_mut().run(&design)?;
+            let best = {
+                let b = book.borrow();
+                let cost =
+                    |z: &Vec<f64>| b.known.get(&b.params(z).iter().map(|x| x.to_bits()).collect::<Vec<_>>()).copied();
+                design.iter().filter_map(|z| cost(z).map(|c| (z.clone(), c))).min_by(|a, b| a.1.total_cmp(&b.1))
+            };
+            let Some((best, _)) = best else { return Ok(book.into_inner().evaluations) };
+            let simplex = initial_simplex(&best);
             book.borrow_mut().run(&simplex)?;
             let solver = NelderMead::new(simplex).with_sd_tolerance(1e-2).map_err(|e| e.to_string())?;
             Executor::new(SimplexCost(&book), solver).configure(|s| s.max_iters(iters)).timer(false).run().map(|_| ())
@@ -912,8 +947,10 @@ mod tests {
             b.params,
             e.len()
         );
-        assert_eq!(ev.batches[0], 3);
-        assert!(ev.batches[1..].iter().all(|&n| n == 1));
+        // The 3 × 3 design as one batch, then one point at a time (the simplex's other
+        // vertices, a third of the box from the best, are points of the design or new).
+        assert_eq!(ev.batches[0], 9);
+        assert!(ev.batches[1..].iter().all(|&n| n <= 2));
         // Every point lies in the box.
         assert!(e.iter().all(|e| (0.1..=1.0).contains(&e.params[0]) && (0.5..=1.5).contains(&e.params[1])));
         let iv = linearised_intervals(&f, &conditions, &e, 1.0).unwrap();
@@ -927,7 +964,7 @@ mod tests {
         let e = minimise(Method::Brent, &[free("mu", 0.1, 1.0)], &conditions, 5, &mut ev).unwrap();
         assert_eq!(e.len(), 5);
         let mut ev = Linear { batches: vec![], fail_above: 0.7 };
-        let e = minimise(Method::NelderMead, &[free("mu", 0.1, 1.0)], &conditions, 12, &mut ev).unwrap();
+        let e = minimise(Method::NelderMead, &[free("mu", 0.1, 1.0)], &conditions, 14, &mut ev).unwrap();
         assert!(e.iter().any(|e| matches!(e.outcome, Outcome::Failed(_)) && e.objective.is_none()));
         assert!(best(&e).is_some());
         let table = csv(&[free("mu", 0.1, 1.0)], &conditions, &e);
@@ -947,6 +984,13 @@ mod tests {
     fn the_joint_region_is_wider_than_each_parameters_own() {
         assert_eq!(joint_delta(1), 1.0);
         assert_eq!(joint_delta(2), 2.30);
-        assert!(Method::Brent.min_budget(1) == 3 && Method::NelderMead.min_budget(2) == 4);
+        assert!(Method::Brent.min_budget(1) == 3 && Method::NelderMead.min_budget(2) == 12);
+        assert_eq!(Method::NelderMead.min_budget(1), 5);
+        assert_eq!(starting_design(2)[4], vec![0.5, 0.5]);
+        assert_eq!(starting_design(4).len(), 9);
+        assert_eq!(
+            initial_simplex(&[5.0 / 6.0, 0.5]),
+            vec![vec![5.0 / 6.0, 0.5], vec![0.5, 0.5], vec![5.0 / 6.0, 0.5 + 1.0 / 3.0]]
+        );
     }
 }
