@@ -78,7 +78,8 @@ fn a_fit_gives_the_same_evaluations_on_one_and_two_jobs_and_resumes() {
     let best = json["best"]["contact.friction"].as_f64().unwrap();
     let lowest =
         rows[1..].iter().map(|r| r.split(',').nth(6).unwrap().parse::<f64>().unwrap()).fold(f64::INFINITY, f64::min);
-    assert_eq!(json["objective"].as_f64().unwrap(), lowest);
+    // (serde_json's reading of a float may be one unit in the last place off.)
+    assert!((json["objective"].as_f64().unwrap() / lowest - 1.0).abs() < 1e-15);
     assert_eq!(json["evaluations"], 5);
     assert_eq!(json["resolution"][0]["particles_over_height"], 8);
     assert!(d.join("one/fit.png").is_file());
