@@ -23,6 +23,12 @@ pub struct Summary {
     pub fc_mean_n_per_mm: f64,
     /// Mean thrust force over the steady window [N/mm].
     pub ft_mean_n_per_mm: f64,
+    /// The standard error of `fc_mean_n_per_mm` from the run itself: the spread of the
+    /// means of ten equal batches of forces.csv's samples in the steady window over √10
+    /// (null with fewer than twenty samples) [N/mm].
+    pub fc_mean_se_n_per_mm: f64,
+    /// The same for `ft_mean_n_per_mm` [N/mm].
+    pub ft_mean_se_n_per_mm: f64,
     /// The steady means of the split by feature, keyed `fc_rake_normal_mean_n_per_mm` …
     /// `ft_other_mean_n_per_mm` [N/mm]: they sum to the totals.
     #[serde(flatten)]
@@ -426,6 +432,39 @@ pub fn fmfs_shares(case: &Case, solid: &Solid) -> [f64; 2] {
     }
     let share = |k: usize, n: usize| if n == 0 { f64::NAN } else { k as f64 / n as f64 };
     [share(chip_fmfs, chip), share(fmfs, solid.p.len())]
+}
+
+/// The standard errors of the steady means of F_c and F_t from forces.csv's text: the
+/// samples at or after `steady_from` \[s\] cut into ten batches of equal count (the
+/// first ones one sample longer where it does not divide), the sample standard deviation
+/// of the batch means over √10 [N/mm]; NaN with fewer than twenty samples. Batches of a
+/// tenth of the window are longer than the force's correlation time in the cuts of
+/// `cases/`, so that their means are close to independent.
+pub fn batch_standard_errors(forces_csv: &str, steady_from: f64) -> [f64; 2] {
+    const BATCHES: usize = 10;
+    let rows: Vec<[f64; 2]> = forces_csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(',').take(4).filter_map(|c| c.parse().ok()).collect();
+            (v.len() == 4 && v[0] >= steady_from).then(|| [v[2], v[3]])
+        })
+        .collect();
+    let n = rows.len();
+    if n < 2 * BATCHES {
+        return [f64::NAN; 2];
+    }
+    [0, 1].map(|k| {
+        let means: Vec<f64> = (0..BATCHES)
+            .map(|b| {
+                let (lo, hi) = (b * n / BATCHES, (b + 1) * n / BATCHES);
+                rows[lo..hi].iter().map(|r| r[k]).sum::<f64>() / (hi - lo) as f64
+            })
+            .collect();
+        let m = means.iter().sum::<f64>() / BATCHES as f64;
+        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (BATCHES - 1) as f64;
+        (var / BATCHES as f64).sqrt()
+    })
 }
 
 /// How a run is driven, beyond its case.
@@ -901,6 +940,8 @@ fn drive_in_pool(
     let m = |f: fn(&crate::chip::Morphology) -> f64| morph.as_ref().map_or(f64::NAN, f);
     let tu = case.workpiece.uncut_chip_thickness;
     let t_c = m(|x| x.thickness_mean);
+    let forces_csv = read("forces.csv")?;
+    let se = batch_standard_errors(&forces_csv, steady_from);
     let wall = d.wall_before + start.elapsed().as_secs_f64();
     let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
@@ -920,6 +961,8 @@ fn drive_in_pool(
     let summary = Summary {
         fc_mean_n_per_mm: mean[0],
         ft_mean_n_per_mm: mean[1],
+        fc_mean_se_n_per_mm: se[0],
+        ft_mean_se_n_per_mm: se[1],
         force_split_mean_n_per_mm: FORCE_COLUMNS[2..]
             .iter()
             .zip(&mean[2..])
@@ -954,7 +997,7 @@ fn drive_in_pool(
         chip_shear_band_spacing_mm: m(|x| x.shear_band_spacing) * 1e3,
         shear_angle_deg: swarf_chip::shear_angle(tu, t_c, case.tool.rake_angle_deg.to_radians()).to_degrees(),
         chip_compression_ratio: t_c / tu,
-        serration_frequency_hz: crate::chip::serration_frequency(&read("forces.csv")?, steady_from),
+        serration_frequency_hz: crate::chip::serration_frequency(&forces_csv, steady_from),
         fmfs_share_chip: (d.fmfs_n[0] > 0).then(|| d.fmfs_sum[0] / d.fmfs_n[0] as f64),
         fmfs_share_workpiece: (d.fmfs_n[1] > 0).then(|| d.fmfs_sum[1] / d.fmfs_n[1] as f64),
         max_temperature_k: solid.p.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
@@ -990,5 +1033,26 @@ fn drive_in_pool(
             let _ = std::fs::remove_file(checkpoint_path(out));
             Ok(summary)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_standard_error_of_the_steady_means_from_batches() {
+        // Ten batches of two samples, F_c = b and F_t = 2b in batch b, after a transient
+        // before t = 1 that is left out: batch means 0..9, their sample variance 55/6.
+        let mut text = String::from("time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm\n0.5,0,1000,1000\n");
+        for k in 0..20 {
+            let b = (k / 2) as f64;
+            text += &format!("{},0,{b},{}\n", 1.0 + k as f64, 2.0 * b);
+        }
+        let se = batch_standard_errors(&text, 1.0);
+        let expected = (55.0 / 6.0 / 10.0f64).sqrt();
+        assert!((se[0] - expected).abs() < 1e-12 && (se[1] - 2.0 * expected).abs() < 1e-12, "{se:?}");
+        // Fewer than twenty samples: no estimate.
+        assert!(batch_standard_errors(&text, 2.0)[0].is_nan());
     }
 }

@@ -576,6 +576,19 @@ pub fn csv(free: &[Free], conditions: &[Condition], evaluations: &[Evaluation]) 
     out
 }
 
+/// The `summary.json` key of the run's own standard error of a measurable quantity, where
+/// the run gives one: the steady means of the forces (batch means) and of the rake-face
+/// probe.
+pub fn simulation_se_key(key: &str) -> Option<&'static str> {
+    match key {
+        "fc_mean_n_per_mm" => Some("fc_mean_se_n_per_mm"),
+        "ft_mean_n_per_mm" => Some("ft_mean_se_n_per_mm"),
+        "rake_face_temperature_chip_mean_k" => Some("rake_face_temperature_chip_se_k"),
+        "rake_face_temperature_tool_mean_k" => Some("rake_face_temperature_tool_se_k"),
+        _ => None,
+    }
+}
+
 /// The numbers `fit.json` gives.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
@@ -604,6 +617,10 @@ pub struct Report {
     /// Per condition: the particles over the workpiece height and the spacing Δx \[m\] the
     /// fit ran at (identified parameters depend on the resolution).
     pub resolution: Vec<Resolution>,
+    /// Per condition, the best point's own standard error of each measured quantity that
+    /// has one ([`simulation_se_key`]), in its unit: where it exceeds the measured sd, the
+    /// simulation's scatter, not the measurement, limits the fit.
+    pub simulation_se_at_best: Vec<BTreeMap<String, f64>>,
 }
 
 /// The resolution of a condition.
@@ -651,6 +668,7 @@ pub fn report(
         failed: evaluations.iter().filter(|e| e.objective.is_none()).count(),
         budget,
         resolution,
+        simulation_se_at_best: Vec::new(),
     })
 }
 

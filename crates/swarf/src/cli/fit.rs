@@ -196,9 +196,33 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
             fit::Resolution { particles_over_height: case.workpiece.particles_over_height, dx_m: case.dx() }
         })
         .collect();
-    let Some(report) = fit::report(method, free, conditions, &evaluations, a.budget, resolution) else {
+    let Some(mut report) = fit::report(method, free, conditions, &evaluations, a.budget, resolution) else {
         return fail(format!("every evaluation failed; see {}", a.out.join("fit.csv").display()), 1);
     };
+    // The best point's runs: their own standard errors of the measured quantities.
+    let best = evaluations
+        .iter()
+        .position(|e| e.objective == Some(report.objective))
+        .expect("the best is one of the evaluations");
+    for (k, c) in conditions.iter().enumerate() {
+        let path = a.out.join(format!("e{:04}/c{}/summary.json", best + 1, k + 1));
+        let json: serde_json::Value =
+            std::fs::read_to_string(&path).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default();
+        let mut se = std::collections::BTreeMap::new();
+        for (key, q) in &c.measured {
+            let Some(v) = fit::simulation_se_key(key).and_then(|s| json[s].as_f64()) else { continue };
+            if v > q.sd {
+                println!(
+                    "note: condition {}: the run's own standard error of {key}, {v:.4}, exceeds the measured sd {}: \
+                     the simulation's scatter limits the fit (a finer resolution or a longer steady window reduces it)",
+                    k + 1,
+                    q.sd
+                );
+            }
+            se.insert(key.clone(), v);
+        }
+        report.simulation_se_at_best.push(se);
+    }
     let json = serde_json::to_string_pretty(&report).expect("a report serialises");
     let fit_json = a.out.join("fit.json");
     if let Err(e) = swarf::vtk::write_atomic(&fit_json, json.as_bytes()) {
