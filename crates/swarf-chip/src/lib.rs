@@ -328,7 +328,7 @@ pub fn dominant_frequency(signal: &[f64], dt: f64) -> Option<f64> {
     Some((k as f64 + OVER as f64 + shift) / ((OVER * n) as f64 * dt))
 }
 
-/// The shear angle φ of the chip's compression [rad]: tan φ = r cos γ / (1 − r sin γ),
+/// The shear angle φ of the chip's compression \[rad\]: tan φ = r cos γ / (1 − r sin γ),
 /// r = t_u / t_c the ratio of the uncut to the cut chip thickness, γ the rake angle
 /// (Merchant's geometric relation for a thin shear plane).
 pub fn shear_angle(uncut: f64, chip: f64, rake: f64) -> f64 {
