@@ -76,18 +76,8 @@ enum Command {
         /// Study folder; each variant in a subfolder KEY=VALUE[,KEY2=VALUE2...].
         #[arg(long, default_value = "sweep")]
         out: PathBuf,
-        /// Variants run at once.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Cores the study may use, shared between the jobs (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Each variant writes a checkpoint every this many seconds of wall time; 0: never.
-        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
-        checkpoint_every: f64,
-        /// Each variant writes a progress line to its log.txt every this many seconds.
-        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
-        log_every: f64,
+        #[command(flatten)]
+        runs: Runs,
         /// The summary keys the comparison table carries (default: forces, their split,
         /// contact statistics, temperatures, audits, wall time).
         #[arg(long, value_delimiter = ',')]
@@ -134,18 +124,8 @@ enum Command {
         /// Fit folder: fit.csv, fit.json, fit.png, case.toml, and eNNNN/cK per run.
         #[arg(long, default_value = "fit")]
         out: PathBuf,
-        /// Runs at once.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Cores the fit may use, shared between the jobs (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Each run writes a checkpoint every this many seconds of wall time; 0: never.
-        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
-        checkpoint_every: f64,
-        /// Each run writes a progress line to its log.txt every this many seconds.
-        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
-        log_every: f64,
+        #[command(flatten)]
+        runs: Runs,
         /// Run each batch of evaluations as a Slurm job array (sbatch --wait) instead.
         #[arg(long, conflicts_with = "jobs")]
         slurm: bool,
@@ -163,6 +143,23 @@ enum Command {
         /// "default" or a shipped case name.
         name: Option<String>,
     },
+}
+
+/// How the runs of a study or a fit are run: each one `swarf run` process.
+#[derive(clap::Args)]
+struct Runs {
+    /// Runs at once.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Cores to use, shared between the jobs (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Each run writes a checkpoint every this many seconds of wall time; 0: never.
+    #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+    checkpoint_every: f64,
+    /// Each run writes a progress line to its log.txt every this many seconds.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    log_every: f64,
 }
 
 /// Sets the worker threads: `n`, or under Slurm (no `--threads`) the task's
@@ -599,10 +596,7 @@ fn main() -> ExitCode {
             vary,
             sets,
             out,
-            jobs,
-            threads,
-            checkpoint_every,
-            log_every,
+            runs: Runs { jobs, threads, checkpoint_every, log_every },
             columns,
             collect,
             status,
@@ -625,10 +619,7 @@ fn main() -> ExitCode {
             budget,
             method,
             out,
-            jobs,
-            threads,
-            checkpoint_every,
-            log_every,
+            runs: Runs { jobs, threads, checkpoint_every, log_every },
             slurm,
             slurm_args,
         } => fit::fit(fit::FitArgs {
