@@ -782,8 +782,8 @@ impl Evaluator for Runs<'_> {
                 match crate::study::state(&self.dir.join(&v.name), Some(&v.text))? {
                     State::Done | State::Failed(_) => vs.push(v),
                     _ => {
-                        todo.push(v);
-                        vs.push(self.variant(first + i, k, p)?);
+                        todo.push(v.clone());
+                        vs.push(v);
                     }
                 }
             }

@@ -30,6 +30,7 @@ pub struct StudyFile {
 }
 
 /// One variant to run: its folder, its case and the settings that make it.
+#[derive(Clone, Debug)]
 pub struct Variant {
     /// Folder name inside the study folder (`k1=v1,k2=v2`; may hold a `/`).
     pub name: String,
