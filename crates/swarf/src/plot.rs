@@ -336,7 +336,25 @@ fn fit_panels_to(path: &Path, objective: &[f64], params: &[Vec<f64>], names: &[S
             .x_label_area_size(45)
             .y_label_area_size(70)
             .build_cartesian_2d(x0 - pad..x1 + pad, (y0..y1).log_scale())?;
-        chart.configure_mesh().x_desc(label).y_desc("χ²").label_style(("sans-serif", 14)).draw()?;
+        // Parameters in SI units can be large (a flow stress in Pa): those in exponent form.
+        let wide = x0.abs().max(x1.abs()) >= 1e4 || x0.abs().max(x1.abs()) < 1e-2;
+        let format_x = |v: &f64| {
+            if wide {
+                format!("{v:.3e}")
+            } else if v.fract() == 0.0 {
+                format!("{v:.0}")
+            } else {
+                format!("{v:.3}")
+            }
+        };
+        chart
+            .configure_mesh()
+            .x_desc(label)
+            .y_desc("χ²")
+            .x_labels(6)
+            .x_label_formatter(&format_x)
+            .label_style(("sans-serif", 14))
+            .draw()?;
         chart.draw_series(ok.iter().map(|&i| Circle::new((xs[i], objective[i]), 4, BLUE.filled())))?;
         chart.draw_series(std::iter::once(Circle::new((xs[best], objective[best]), 6, RED.filled())))?;
     }
