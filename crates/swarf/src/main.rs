@@ -815,15 +815,20 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
             };
             println!("Fc by feature [N/mm]: {}", split("fc"));
             println!("Ft by feature [N/mm]: {}", split("ft"));
+            // No episode may end in the window (a chip that never leaves the face).
+            let episodes = if s.mean_contact_episode_steps.is_finite() {
+                format!("{:.1} steps", s.mean_contact_episode_steps)
+            } else {
+                "none ended in the steady window".into()
+            };
             println!(
                 "rake contacts: friction/normal {:.3} (bound {:.1} N/mm), slipping {:.1} %, stick slip speed {:.3} m/s, \
-                 sticking length {:.3} mm; contact episodes {:.1} steps",
+                 sticking length {:.3} mm; contact episodes {episodes}",
                 s.rake_friction_ratio,
                 s.rake_friction_bound_n_per_mm,
                 100.0 * s.rake_slip_fraction,
                 s.rake_stick_tangential_speed_m_per_s,
                 s.sticking_length_mm,
-                s.mean_contact_episode_steps
             );
             let parts: Vec<String> = s.mechanical_parts_j_per_m.iter().map(|(k, v)| format!("{k} {v:.4e}")).collect();
             println!(
