@@ -6,7 +6,7 @@
 
 use nalgebra::Vector2;
 use swarf::Particles;
-use swarf::solid::{Solid, SolidParams};
+use swarf::solid::{HOURGLASS, Solid, SolidParams};
 use swarf::tool::{ToolContact, ToolGeometry};
 use swarf_material::{Coulomb, Friction, presets};
 
@@ -124,11 +124,12 @@ enum Hold {
 /// by `hold`, the tool sliding at `speed` along the face under Coulomb friction `mu`;
 /// measures over [`WINDOW`] steps after [`SETTLE`].
 fn slide(face: Face, mu: f64, speed: f64, hold: Hold) -> Slide {
-    slide_with(face, mu, speed, hold, 1, SolidParams::standard(DX).xsph, false, BLOCK)
+    slide_with(face, mu, speed, hold, 1, &|_| {}, false, BLOCK)
 }
 
 /// As [`slide`], with the time step divided by `refine` (and `refine` times the steps),
-/// XSPH factor `xsph`, a perfectly plastic block if `plastic`, `(along, across)` particles.
+/// the standard numerical parameters changed by `numerics`, a perfectly plastic block if
+/// `plastic`, `(along, across)` particles.
 #[allow(clippy::too_many_arguments)]
 fn slide_with(
     face: Face,
@@ -136,7 +137,7 @@ fn slide_with(
     speed: f64,
     hold: Hold,
     refine: u64,
-    xsph: f64,
+    numerics: &dyn Fn(&mut SolidParams),
     plastic: bool,
     (along, across): (usize, usize),
 ) -> Slide {
@@ -169,7 +170,7 @@ fn slide_with(
     let mut params = SolidParams::standard(DX);
     params.plasticity = plastic;
     params.speed_ref = speed;
-    params.xsph = xsph;
+    numerics(&mut params);
     let mut solid = Solid::new(p, mat, params);
     solid.dt /= refine as f64;
     let dt = solid.dt;
@@ -301,16 +302,10 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     // with μ σ_n ten times the shear yield stress k = σ_y/√3: the block shears, and away
     // from its free ends the contact transmits k per unit length of contact.
     let k = material(true).flow.johnson_cook().a / 3f64.sqrt();
-    let s = slide_with(
-        Face::Rake,
-        10.0 * k / PRESSURE,
-        1.0,
-        Hold::Clamped,
-        1,
-        SolidParams::standard(DX).xsph,
-        true,
-        SHEARED,
-    );
+    let capped = |numerics: &dyn Fn(&mut SolidParams)| {
+        slide_with(Face::Rake, 10.0 * k / PRESSURE, 1.0, Hold::Clamped, 1, numerics, true, SHEARED)
+    };
+    let s = capped(&|_| {});
     check("shear_cap", &s);
     r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
     r.num(case, "shear_cap_k_pa", k);
@@ -319,14 +314,30 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     // other unseen by the SPH velocity gradient (a zero-energy mode); so reported
     // (docs/verification.md, "Shear cap").
     r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
+    // The same with the hourglass stiffness, which resists that mode, and what the
+    // stiffness does to the normal force of the worst slide above and to the books.
+    let with_hourglass = |p: &mut SolidParams| p.hourglass = HOURGLASS;
+    let s = capped(&with_hourglass);
+    check("shear_cap_hourglass", &s);
+    r.num(case, "shear_cap_rel_error_hourglass", (s.inner_shear_traction / k - 1.0).abs());
+    let (face, mu, v) = (Face::Edge, mus[mus.len() - 1], speeds[speeds.len() - 1]);
+    let s = slide_with(face, mu, v, Hold::Load(1.0), 1, &with_hourglass, false, BLOCK);
+    check("fluctuation_hourglass", &s);
+    r.num(case, "normal_force_fluctuation_hourglass", s.normal_fluctuation);
+    r.num(case, "friction_ratio_rel_error_hourglass", (s.friction_ratio / mu - 1.0).abs());
     r.expect(case, "stable", stable, true);
     // The books of a frictionless slide without XSPH: the tool and the load's work against
     // the kinetic, elastic, viscous and spring lines, at Δt and Δt/2.
-    let books = |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, 0.0, false, BLOCK).books;
+    let books =
+        |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, &|p| p.xsph = 0.0, false, BLOCK).books;
     let (coarse, fine) = (books(1), books(2));
     r.num(case, "books_work_j_per_m", coarse.work);
     r.num(case, "books_contact_spring_j_per_m", coarse.contact_spring);
     r.below(case, "mechanical_residual_rel", coarse.residual_rel().abs(), 1e-3);
     r.num(case, "mechanical_residual_rel_half_dt", fine.residual_rel());
     r.num(case, "mechanical_residual_ratio_dt_over_half_dt", coarse.residual_rel() / fine.residual_rel());
+    let hourglass = |p: &mut SolidParams| (p.xsph, p.hourglass) = (0.0, HOURGLASS);
+    let books = slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), 1, &hourglass, false, BLOCK).books;
+    r.num(case, "mechanical_residual_rel_hourglass", books.residual_rel());
+    r.num(case, "books_hourglass_rel", books.hourglass / books.work);
 }

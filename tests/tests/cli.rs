@@ -93,6 +93,7 @@ fn a_tiny_cut_through_the_binary_writes_every_output() {
         "chip_height_mm",
         "mechanical_work_j_per_m",
         "mechanical_parts_j_per_m",
+        "hourglass_j_per_m",
         "mechanical_residual_rel",
         "mechanical_nonphysical_rel",
         "fc_rake_normal_mean_n_per_mm",

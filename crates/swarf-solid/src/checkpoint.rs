@@ -12,7 +12,7 @@ use swarf_material::Deviator;
 /// The first bytes of a checkpoint file.
 pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
 /// The format version written and accepted.
-pub const VERSION: u64 = 10;
+pub const VERSION: u64 = 11;
 
 /// A checkpoint that cannot be used.
 #[derive(Debug, thiserror::Error)]

@@ -47,6 +47,10 @@ pub struct SolidParams {
     pub artificial_stress_exponent: i32,
     /// XSPH factor ε_X [–].
     pub xsph: f64,
+    /// Hourglass stiffness α_HG [–] (`docs/model.md`, "Stabilisation"); 0 switches it off.
+    pub hourglass: f64,
+    /// Steps between renewals of the hourglass reference (positions and F = I) [–].
+    pub hourglass_renewal: u64,
     /// Courant number C_cfl [–].
     pub cfl: f64,
     /// Largest time step \[s\].
@@ -71,8 +75,10 @@ pub struct SolidParams {
 impl SolidParams {
     /// The parameters of `docs/model.md` for spacing `dx`: h = 1.5 Δx, α = β = 1,
     /// η = 0.1, no artificial stress (ε_A = 0; n = 4 where it is switched on, with
-    /// ε_A = [`ARTIFICIAL_STRESS`]), ε_X = 0.5, C_cfl = 0.25, Δt_max = 5e-10 s for
-    /// Δx ≤ 8 µm and 1e-9 s above, density within [0.5, 2] ρ0, an unbounded domain.
+    /// ε_A = [`ARTIFICIAL_STRESS`]), ε_X = 0.5, no hourglass stiffness (α_HG = 0; renewed
+    /// every [`HOURGLASS_RENEWAL`] steps where it is switched on), C_cfl = 0.25,
+    /// Δt_max = 5e-10 s for Δx ≤ 8 µm and 1e-9 s above, density within [0.5, 2] ρ0, an
+    /// unbounded domain.
     pub fn standard(dx: f64) -> Self {
         Self {
             dx,
@@ -84,6 +90,8 @@ impl SolidParams {
             artificial_stress: 0.0,
             artificial_stress_exponent: 4,
             xsph: 0.5,
+            hourglass: 0.0,
+            hourglass_renewal: HOURGLASS_RENEWAL,
             cfl: 0.25,
             dt_max: if dx <= 8e-6 { 5e-10 } else { 1e-9 },
             speed_ref: 0.0,
@@ -107,6 +115,20 @@ impl SolidParams {
 /// exerts derive from no energy and, in a cut, do work that heats the chip
 /// (`docs/model.md`, "Stabilisation").
 pub const ARTIFICIAL_STRESS: f64 = 0.3;
+
+/// An hourglass stiffness α_HG for the pair force −½ α_HG V_i V_j W_ij E δ_ij / |X_ij|²
+/// along the pair, δ_ij the pair's shortfall from the length that the mean of the two
+/// particles' fitted deformation gradients maps its reference vector X_ij to (after
+/// Ganzenmüller 2015). It resists the pairing and the zero-energy modes that the collocated
+/// scheme leaves free, which let a sheared layer carry less than its flow stress; it also
+/// stiffens the contact and drops energy at each renewal, so no case runs with it yet
+/// (`docs/model.md`, "Stabilisation"; `docs/verification.md`, "Shear cap").
+pub const HOURGLASS: f64 = 15.0;
+
+/// Steps between renewals of the hourglass reference: the positions become the reference
+/// and F = I, so that the stiffness opposes the departure from the affine motion of the
+/// last renewal only, not the accumulated plastic flow.
+pub const HOURGLASS_RENEWAL: u64 = 300;
 
 crate::checkpointed_struct! {
 /// The energy books of the run, per metre of depth [J m⁻¹]: the state energies, and the
@@ -133,6 +155,9 @@ pub struct Energies {
     /// ∫ ½ Σ_ij (v_i − v_j) · F_ij^AS dt: work of the artificial-stress pair forces, which
     /// derive from no stored energy (Gray, Monaghan & Swift 2001).
     pub artificial_stress_work: f64,
+    /// ∫ Σ f_i^HG · v̄_i dt: work of the hourglass forces on the particles, at the step's
+    /// mean velocity (what the stiffness stores is dropped at each renewal).
+    pub hourglass_work: f64,
     /// ∫ Σ f_i · v_b dt: work of the moving body (the tool) at its velocity v_b.
     pub body_work: f64,
     /// ∫ Σ m_i g · v̄_i dt: work of the uniform body force g.
@@ -158,13 +183,14 @@ pub struct Energies {
 
 impl Energies {
     /// kinetic + elastic + plastic dissipation + viscous − external work − load work −
-    /// artificial-stress work: constant for an exact integration (clamped particles do no
-    /// work, their velocity being held at zero).
+    /// artificial-stress work − hourglass work: constant for an exact integration (clamped
+    /// particles do no work, their velocity being held at zero).
     pub fn total(&self) -> f64 {
         self.kinetic + self.elastic + self.plastic_dissipation + self.viscous
             - self.external_work
             - self.load_work
             - self.artificial_stress_work
+            - self.hourglass_work
     }
     /// The total at t = 0.
     pub fn initial_total(&self) -> f64 {
@@ -186,7 +212,8 @@ impl Energies {
             plastic: self.plastic_dissipation,
             friction: self.friction,
             artificial_viscosity: self.viscous,
-            artificial_stress: -self.artificial_stress_work,
+            artificial_stress: -(self.artificial_stress_work + self.hourglass_work),
+            hourglass: -self.hourglass_work,
             xsph: self.xsph,
             contact_spring: self.contact_spring,
             contact_stored: self.contact_stored,
@@ -210,8 +237,11 @@ pub struct MechanicalAudit {
     pub friction: f64,
     /// Dissipated by artificial viscosity.
     pub artificial_viscosity: f64,
-    /// Taken by the artificial-stress forces (negative: they gave energy).
+    /// Taken by the stabilising pair forces, the artificial stress and the hourglass
+    /// stiffness (negative: they gave energy).
     pub artificial_stress: f64,
+    /// Of which taken by the hourglass stiffness.
+    pub hourglass: f64,
     /// The contact's work at the momentum velocity less at the transport velocity.
     pub xsph: f64,
     /// Work into the penalty springs.
@@ -242,8 +272,9 @@ impl MechanicalAudit {
     pub fn residual_rel(&self) -> f64 {
         self.residual() / self.work
     }
-    /// The energy the numerics made: what the artificial stress, XSPH and the penalty
-    /// springs (net of what they still hold) gave to the particles.
+    /// The energy the numerics made: what the stabilising pair forces (artificial stress
+    /// and hourglass stiffness), XSPH and the penalty springs (net of what they still hold)
+    /// gave to the particles.
     pub fn nonphysical(&self) -> f64 {
         -(self.artificial_stress + self.xsph + (self.contact_spring - self.contact_stored))
     }
@@ -383,6 +414,11 @@ struct Rates {
     av_power: f64,
     /// This particle's half of the power of the artificial-stress forces [W m⁻¹].
     as_power: f64,
+    /// The hourglass force over the mass, part of `dv` [m s⁻²].
+    hg: Vector2<f64>,
+    /// The hourglass F for the next step's half step: (I + Δt L) F_fit, F_fit the
+    /// deformation gradient fitted to the neighbours at this one [–].
+    f_next: [[f64; 2]; 2],
 }
 
 /// The part of [`Rates`] a checkpoint keeps: what the next step's predictor reads.
@@ -397,7 +433,7 @@ struct RestartRates {
 impl Rates {
     /// The restart part; every field named, so that a new one must be placed.
     fn restart(&self) -> RestartRates {
-        let Rates { drho, ds, dx, dv, av_power: _, as_power: _ } = *self;
+        let Rates { drho, ds, dx, dv, av_power: _, as_power: _, hg: _, f_next: _ } = *self;
         RestartRates { drho, ds, dx, dv }
     }
     /// Sets the restart part; the powers are formed anew by the next step.
@@ -460,6 +496,46 @@ impl StressTerms {
     fn v(&self) -> Vector2<f64> {
         Vector2::new(self.rows[2][2], self.rows[2][3])
     }
+}
+
+/// A particle's hourglass reference, in the two rows of four that the pair pass loads for
+/// a neighbour: [X_x, X_y, F_xx, F_xy], [F_yx, F_yy, 0, 0], the reference position X \[m\]
+/// and the deformation gradient F = ∂x/∂X since it at the coming half step [–].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+struct HourglassRef {
+    rows: [[f64; 4]; 2],
+}
+
+impl HourglassRef {
+    /// The reference at `x`, F = I.
+    fn at(x: Vector2<f64>) -> Self {
+        Self { rows: [[x.x, x.y, 1.0, 0.0], [0.0, 1.0, 0.0, 0.0]] }
+    }
+    /// F.
+    fn f(&self) -> [[f64; 2]; 2] {
+        let [[_, _, f00, f01], [f10, f11, _, _]] = self.rows;
+        [[f00, f01], [f10, f11]]
+    }
+    /// Sets F.
+    fn set_f(&mut self, f: &[[f64; 2]; 2]) {
+        (self.rows[0][2], self.rows[0][3], self.rows[1][0], self.rows[1][1]) = (f[0][0], f[0][1], f[1][0], f[1][1]);
+    }
+}
+
+/// The deformation gradient F = B A⁻¹ that maps a particle's reference vectors X_ij to its
+/// pair vectors x_ij best in the weighted least-squares sense, from A = Σ_j V_j W_ij X_ij ⊗
+/// X_ij and B = Σ_j V_j W_ij x_ij ⊗ X_ij (exact for an affine map, at a free surface too);
+/// `None` where A is near singular (fewer than two neighbours off one line).
+fn fitted_gradient(a: [f64; 3], b: [[f64; 2]; 2]) -> Option<[[f64; 2]; 2]> {
+    let [a00, a01, a11] = a;
+    let det = a00 * a11 - a01 * a01;
+    let tr = a00 + a11;
+    if !(det > 1e-6 * tr * tr) {
+        return None;
+    }
+    let inv = [[a11 / det, -a01 / det], [-a01 / det, a00 / det]];
+    Some([0, 1].map(|r| [0, 1].map(|c| b[r][0] * inv[0][c] + b[r][1] * inv[1][c])))
 }
 
 /// The constitutive step of one particle, after its rates: the corrector of density and
@@ -577,6 +653,8 @@ pub struct Solid {
     failed: Vec<u8>,
     /// Each particle's hardening factor and thermal floor (a cache: it changes no result).
     hardening: Vec<HardeningCache>,
+    /// Each particle's hourglass reference and deformation gradient since it.
+    hourglass: Vec<HourglassRef>,
     w_dx: f64,
 }
 
@@ -607,6 +685,7 @@ impl Solid {
             plastic_power: vec![[0.0; 2]; n],
             failed: vec![0; n],
             hardening: vec![HardeningCache::default(); n],
+            hourglass: p.x.iter().map(|&x| HourglassRef::at(x)).collect(),
             p,
             params,
             material,
@@ -704,6 +783,7 @@ impl Solid {
             plastic_power: _,
             failed: _,
             hardening: _,
+            hourglass,
             w_dx: _,
         } = self;
         w.u64(p.len() as u64);
@@ -722,6 +802,7 @@ impl Solid {
         w.slice(&kept.iter().map(|k| k.ds).collect::<Vec<_>>());
         w.slice(&kept.iter().map(|k| k.dx).collect::<Vec<_>>());
         w.slice(&kept.iter().map(|k| k.dv).collect::<Vec<_>>());
+        w.slice(&hourglass.iter().map(|h| h.rows).collect::<Vec<_>>());
         if let Some(th) = thermal {
             th.save_state(p, w);
         }
@@ -758,6 +839,11 @@ impl Solid {
         r.slice_into(&mut dv, "dv")?;
         for i in 0..n {
             self.rates[i].set_restart(RestartRates { drho: drho[i], ds: ds[i], dx: dx[i], dv: dv[i] });
+        }
+        let mut hg = vec![[[0.0; 4]; 2]; n];
+        r.slice_into(&mut hg, "hourglass reference")?;
+        for (h, rows) in self.hourglass.iter_mut().zip(hg) {
+            h.rows = rows;
         }
         if let Some(th) = self.thermal.as_mut() {
             th.restore_state(r)?;
@@ -806,7 +892,8 @@ impl Solid {
                 + size_of::<u8>()
                 + size_of::<Rates>()
                 + size_of::<StressTerms>()
-                + size_of::<HardeningCache>())
+                + size_of::<HardeningCache>()
+                + size_of::<HourglassRef>())
     }
 
     /// One step without external forces.
@@ -836,12 +923,31 @@ impl Solid {
         plastic?;
         self.step += 1;
         self.time += dt;
+        self.advance_hourglass();
         self.energy.contact_stored = ext.stored_energy();
         self.accumulate_energies(dt, ext.body_velocity());
         let watch = self.watchdog();
         lap(&mut clock, &mut self.times.diagnostics);
         watch?;
         Ok(StepInfo { step: self.step, time: self.time, dt, rebuilt })
+    }
+
+    /// The hourglass F of the coming half step, formed by the pair pass, and every
+    /// [`hourglass_renewal`](SolidParams::hourglass_renewal) steps the reference renewed
+    /// (X = x, F = I).
+    fn advance_hourglass(&mut self) {
+        if self.params.hourglass == 0.0 {
+            return;
+        }
+        let (rates, x) = (&self.rates, &self.p.x);
+        let renew = self.step % self.params.hourglass_renewal.max(1) == 0;
+        self.hourglass.par_iter_mut().enumerate().with_min_len(self.params.par.min_len(1024)).for_each(|(i, h)| {
+            if renew {
+                *h = HourglassRef::at(x[i]);
+            } else {
+                h.set_f(&rates[i].f_next);
+            }
+        });
     }
 
     fn predict(&mut self, half: f64) {
@@ -923,7 +1029,7 @@ impl Solid {
     /// Returns whether the candidates were rebuilt.
     fn pair_pass_with(&mut self, f_n: impl Fn(f64x4) -> f64x4 + Sync, store: bool) -> bool {
         let (vol, p, terms) = (&self.vol, &self.p, &self.terms);
-        let half_dt = 0.5 * self.dt;
+        let (dt, half_dt) = (self.dt, 0.5 * self.dt);
         let g = self.material.elastic.shear_modulus();
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
@@ -931,6 +1037,8 @@ impl Solid {
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
+        let (use_hg, hg_refs) = (prm.hourglass > 0.0, &self.hourglass);
+        let hg_scale = -0.5 * prm.hourglass * self.material.elastic.young;
         let (load, loaded) = (self.body_force, self.body_force != Vector2::zeros());
         let xh = &self.xh;
         let kernel = &self.kernel;
@@ -953,7 +1061,13 @@ impl Solid {
             // and XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij (v_j − v_i is the negated v_ij,
             // exactly, so the terms are subtracted).
             let [mut accx, mut accy, mut pwv, mut asv, mut xsx, mut xsy] = [f64x4::splat(0.0); 6];
+            // The hourglass sum Σ_j V_j W_ij δ_ij e_ij / |X_ij|², by component.
+            let [mut hgx, mut hgy] = [f64x4::splat(0.0); 2];
+            // The moments of the fit of F: A = Σ V W X ⊗ X (xx, xy, yy), B = Σ V W x ⊗ X.
+            let [mut m00, mut m01, mut m11] = [f64x4::splat(0.0); 3];
+            let mut mb = [[f64x4::splat(0.0); 2]; 2];
             let splat = f64x4::splat;
+            let [[rxi, ryi, fi00, fi01], [fi10, fi11, _, _]] = hg_refs[i].rows.map(|r| r.map(splat));
             let (ai, ri) = (ti.a().map(splat), ti.r().map(splat));
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
             let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c()), splat(h), splat(eta2h2), splat(0.5));
@@ -979,7 +1093,8 @@ impl Solid {
                     None => kernel.w_f_x4(r2.sqrt()),
                 };
                 let (gx, gy) = (rx * f, ry * f);
-                let vf = f64x4::new(jl.map(|j| vol[j])) * f;
+                let vol_j = f64x4::new(jl.map(|j| vol[j]));
+                let vf = vol_j * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
                 let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((len - 4 * g) as f64));
                 let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
@@ -993,6 +1108,29 @@ impl Solid {
                     }
                     let (fx, fy) = (r[0] * gx + r[2] * gy, r[2] * gx + r[1] * gy);
                     as_term = half * mj * (vx_ * fx + vy_ * fy);
+                }
+                if use_hg {
+                    let k = jl.map(|j| &hg_refs[j]);
+                    let [u0, u1] = [0, 1].map(|row| f64x4::transpose(k.map(|k| f64x4::new(k.rows[row]))));
+                    // X_ij = X_j − X_i, its image under F̄ = ½ (F_i + F_j), and δ_ij |x_ij| =
+                    // (F̄ X_ij − x_ij) · x_ij: then δ_ij e_ij = δ_ij |x_ij| x_ij / |x_ij|².
+                    let (qx, qy) = (u0[0] - rxi, u0[1] - ryi);
+                    let (f00, f01) = (half * (fi00 + u0[2]), half * (fi01 + u0[3]));
+                    let (f10, f11) = (half * (fi10 + u1[0]), half * (fi11 + u1[1]));
+                    let (px, py) = (f00 * qx + f01 * qy, f10 * qx + f11 * qy);
+                    let dr = (px - rx) * rx + (py - ry) * ry;
+                    let c = dr * w * vol_j / (r2 * (qx * qx + qy * qy));
+                    hgx += live.bitselect(c * rx, zero);
+                    hgy += live.bitselect(c * ry, zero);
+                    let wv = live.bitselect(w * vol_j, zero);
+                    let (wqx, wqy) = (wv * qx, wv * qy);
+                    m00 += wqx * qx;
+                    m01 += wqx * qy;
+                    m11 += wqy * qy;
+                    mb[0][0] += rx * wqx;
+                    mb[0][1] += rx * wqy;
+                    mb[1][0] += ry * wqx;
+                    mb[1][1] += ry * wqy;
                 }
                 // Artificial viscosity where the pair approaches: v_ij · x_ij < 0. Without a
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
@@ -1052,6 +1190,14 @@ impl Solid {
             out.dv = acc + p.f_ext[i] / p.mass[i];
             if loaded {
                 out.dv += load;
+            }
+            if use_hg {
+                out.hg = Vector2::new(hs(hgx), hs(hgy)) * (hg_scale / rho_i);
+                out.dv += out.hg;
+                let fit = fitted_gradient([m00, m01, m11].map(hs), mb.map(|r| r.map(hs)));
+                let f = fit.unwrap_or_else(|| hg_refs[i].f());
+                let step = |r: usize, c: usize| f[r][c] + dt * (la[r][0] * f[0][c] + la[r][1] * f[1][c]);
+                out.f_next = [[step(0, 0), step(0, 1)], [step(1, 0), step(1, 1)]];
             }
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
@@ -1180,6 +1326,7 @@ impl Solid {
                 -f_t.dot(&(v - vb)),
                 -f_n.dot(&(xdot - vb)) - f_n.dot(&(v - vh[i])),
                 f_n.dot(&(xdot - vh[i])),
+                p.mass[i] * rates[i].hg.dot(&v),
             ]
         });
         let e = &mut self.energy;
@@ -1194,6 +1341,7 @@ impl Solid {
             &mut e.friction,
             &mut e.contact_spring,
             &mut e.xsph,
+            &mut e.hourglass_work,
         ];
         for (line, power) in lines.into_iter().zip(sums) {
             *line += power * dt;
@@ -1380,7 +1528,8 @@ mod tests {
             let (sx, sy) = (p.x[i].x / (nx as f64 * dx), p.x[i].y / (ny as f64 * dx));
             p.v[i] = Vector2::new(3.0 * sy - 1.5, 0.7 - 2.0 * sx);
         }
-        let params = SolidParams { artificial_stress: ARTIFICIAL_STRESS, ..SolidParams::standard(dx) };
+        let params =
+            SolidParams { artificial_stress: ARTIFICIAL_STRESS, hourglass: HOURGLASS, ..SolidParams::standard(dx) };
         let mut s = Solid::new(p, mat, params);
         for _ in 0..29 {
             s.step().expect("a stable step");
@@ -1388,6 +1537,7 @@ mod tests {
         // The deviator and its rate that the last pass starts from.
         let (s_before, ds_before): (Vec<Deviator>, Vec<Deviator>) =
             (s.p.s.clone(), s.rates.iter().map(|r| r.ds).collect());
+        let hg_before = s.hourglass.clone();
         // The last step takes the path of most steps (the rows not stored, the kernel formed
         // in the pass); the reference takes its pairs from a fresh search at the same
         // half-step positions.
@@ -1402,6 +1552,14 @@ mod tests {
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let x = nl.positions();
         let (mut viscous_pairs, mut stressed_pairs) = (0, 0);
+        let hg_scale = -0.5 * prm.hourglass * s.material.elastic.young;
+        let fbar = |i: usize, j: usize| {
+            let ([_, _, a, b], [c, d, _, _]) = (hg_before[i].rows[0], hg_before[i].rows[1]);
+            let ([_, _, e, f], [g, h, _, _]) = (hg_before[j].rows[0], hg_before[j].rows[1]);
+            nalgebra::Matrix2::new(0.5 * (a + e), 0.5 * (b + f), 0.5 * (c + g), 0.5 * (d + h))
+        };
+        let reference = |i: usize| Vector2::new(hg_before[i].rows[0][0], hg_before[i].rows[0][1]);
+        let mut hourglass_max = 0.0f64;
         for i in 0..p.len() {
             let ki = &kin[i];
             let (xi, vi, rho_i) = (x[i], vh[i], rhoh[i]);
@@ -1410,6 +1568,8 @@ mod tests {
             let (mut acc, mut power, mut as_power) = ([Vector2::zeros(); 4], [0.0; 4], [0.0; 4]);
             // XSPH's Σ_j (v_j − v_i) m_j/ρ̄_ij W_ij and L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij.
             let (mut xsph, mut lg) = ([Vector2::zeros(); 4], [nalgebra::Matrix2::zeros(); 4]);
+            // The hourglass sum Σ_j V_j W_ij δ_ij |x_ij| x_ij / (|x_ij|² |X_ij|²).
+            let mut hg = [Vector2::zeros(); 4];
             for (n, pr) in nl.neighbours(i).iter().enumerate() {
                 let n = n % 4;
                 let j = pr.j();
@@ -1439,6 +1599,12 @@ mod tests {
                 let gv = rji * (vol[j] * pr.f);
                 lg[n] -= nalgebra::Matrix2::new(vij.x * gv.x, vij.x * gv.y, vij.y * gv.x, vij.y * gv.y);
                 power[n] += 0.5 * mj * pi * vij.dot(&gw);
+                let q = reference(j) - reference(i);
+                let fq = fbar(i, j);
+                let (px, py) = (fq[(0, 0)] * q.x + fq[(0, 1)] * q.y, fq[(1, 0)] * q.x + fq[(1, 1)] * q.y);
+                let dr = (px - rji.x) * rji.x + (py - rji.y) * rji.y;
+                let c = dr * pr.w * vol[j] / (rji.norm_squared() * (q.x * q.x + q.y * q.y));
+                hg[n] += Vector2::new(c * rji.x, c * rji.y);
                 viscous_pairs += usize::from(pi != 0.0);
                 stressed_pairs += usize::from(r.iter().any(|&c| c != 0.0));
             }
@@ -1448,7 +1614,9 @@ mod tests {
                 (as_power[0] + as_power[1]) + (as_power[2] + as_power[3]),
             );
             let (xsph, l) = ((xsph[0] + xsph[1]) + (xsph[2] + xsph[3]), (lg[0] + lg[1]) + (lg[2] + lg[3]));
-            let dv = acc + p.f_ext[i] / p.mass[i];
+            let hg = ((hg[0] + hg[1]) + (hg[2] + hg[3])) * (hg_scale / rho_i);
+            hourglass_max = hourglass_max.max(hg.norm() / acc.norm());
+            let dv = acc + p.f_ext[i] / p.mass[i] + hg;
             let m = &s.rates[i];
             assert_eq!(p.flags[i] & flags::CLAMPED, 0, "no clamps in the block");
             let dx = vi + xsph * prm.xsph;
@@ -1463,10 +1631,81 @@ mod tests {
             assert_eq!(m.av_power.to_bits(), (power * p.mass[i]).to_bits(), "viscous power of particle {i}");
             assert_eq!(m.as_power.to_bits(), (as_power * p.mass[i]).to_bits(), "stress power of particle {i}");
         }
+        assert!(hourglass_max > 1e-6, "the hourglass force acts: at most {hourglass_max:e} of the stress divergence");
         assert_eq!(prm.artificial_stress_exponent, 4, "the reference above uses n = 4");
         let pairs = nl.num_pairs();
         assert!(viscous_pairs > pairs / 10 && viscous_pairs < pairs, "{viscous_pairs} of {pairs} pairs approach");
         assert!(stressed_pairs > pairs / 10, "{stressed_pairs} of {pairs} pairs carry artificial stress");
+    }
+
+    /// The hourglass force: none under an affine map with F its gradient; a particle moved
+    /// off the map is pushed back; the forces of every pair cancel (momentum), and so do
+    /// their moments (they act along the pair).
+    #[test]
+    fn hourglass_force_vanishes_on_affine_maps_and_restores_a_displaced_particle() {
+        let mat = swarf_material::presets::ti6al4v();
+        let dx = 7.5e-6;
+        let a = nalgebra::Matrix2::new(1.02, 0.15, -0.05, 0.97);
+        let b = Vector2::new(3e-6, -1e-6);
+        let block = |moved: Option<usize>| {
+            let mut p = Particles::default();
+            p.add_lattice(Vector2::zeros(), [12, 10], dx, mat.elastic.density, 300.0, |_| true);
+            let reference = p.x.clone();
+            for x in p.x.iter_mut() {
+                *x = a * *x + b;
+            }
+            if let Some(k) = moved {
+                p.x[k] += Vector2::new(0.2 * dx, -0.1 * dx);
+            }
+            let ids = p.id.clone();
+            let mut s = Solid::new(p, mat, SolidParams { hourglass: HOURGLASS, ..SolidParams::standard(dx) });
+            for (i, h) in s.hourglass.iter_mut().enumerate() {
+                // The sort moved the particles; X from each one's own id.
+                let id = s.p.id[i] as usize;
+                let x = reference[ids.iter().position(|&d| d as usize == id).expect("the id")];
+                *h = HourglassRef::at(x);
+                (h.rows[0][2], h.rows[0][3], h.rows[1][0], h.rows[1][1]) = (a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]);
+            }
+            s.pair_pass(true);
+            s
+        };
+        let s = block(None);
+        let scale = 0.5 * HOURGLASS * mat.elastic.young / mat.elastic.density / dx;
+        let worst = s.rates.iter().map(|r| r.hg.norm()).fold(0.0, f64::max) / scale;
+        assert!(worst < 1e-12, "affine: hourglass acceleration {worst:e} of E α / (2 ρ Δx)");
+        // At rest, the next F is the fitted one: the map, at the surface as inside.
+        for r in &s.rates {
+            let e = (0..4).map(|k| (r.f_next[k / 2][k % 2] - a[(k / 2, k % 2)]).abs()).fold(0.0, f64::max);
+            assert!(e < 1e-12, "fitted F {:?} against {a}", r.f_next);
+        }
+        let k = 5 * 12 + 6;
+        let s = block(Some(k));
+        let i = s.p.id.iter().position(|&d| d as usize == k).expect("the moved particle");
+        let push = s.rates[i].hg;
+        let off = Vector2::new(0.2 * dx, -0.1 * dx);
+        assert!(push.dot(&off) < -0.5 * push.norm() * off.norm(), "pushed back: {push:?} against {off:?}");
+        let (mut momentum, mut moment, mut size) = (Vector2::zeros(), 0.0, 0.0);
+        for j in 0..s.p.len() {
+            let f = s.rates[j].hg * s.p.mass[j];
+            momentum += f;
+            moment += s.xh[j].perp(&f);
+            size += f.norm();
+        }
+        assert!(momentum.norm() < 1e-12 * size, "Σ f = {momentum:?} against Σ|f| = {size:e}");
+        assert!(moment.abs() < 1e-12 * size * 1e-4, "Σ x × f = {moment:e}");
+    }
+
+    #[test]
+    fn fitted_gradient_is_b_a_inverse_and_refuses_a_line() {
+        let a = nalgebra::Matrix2::new(2.0, 0.5, 0.5, 1.0);
+        let b = nalgebra::Matrix2::new(1.0, -3.0, 0.25, 4.0);
+        let f = fitted_gradient([2.0, 0.5, 1.0], [[1.0, -3.0], [0.25, 4.0]]).expect("invertible");
+        let e = b * a.try_inverse().unwrap();
+        for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            assert!((f[r][c] - e[(r, c)]).abs() < 1e-14, "{f:?} against {e}");
+        }
+        // Neighbours on one line: A = X X^T has rank one.
+        assert_eq!(fitted_gradient([1.0, 2.0, 4.0], [[1.0, 0.0], [0.0, 1.0]]), None);
     }
 
     #[test]

@@ -149,10 +149,12 @@ pub struct Summary {
     pub mechanical_parts_j_per_m: std::collections::BTreeMap<String, f64>,
     /// Of contact_spring, what the penalty springs still hold at the end [J/m].
     pub contact_spring_stored_j_per_m: f64,
+    /// Of artificial_stress, what the hourglass stiffness took [J/m].
+    pub hourglass_j_per_m: f64,
     /// (work − Σ parts) / work: the books [–].
     pub mechanical_residual_rel: f64,
-    /// Energy the numerics made (artificial stress, XSPH, the springs net of what they
-    /// hold) over the work [–].
+    /// Energy the numerics made (artificial stress and hourglass stiffness, XSPH, the
+    /// springs net of what they hold) over the work [–].
     pub mechanical_nonphysical_rel: f64,
     /// Set when the run stopped early.
     pub stopped: Option<String>,
@@ -1004,6 +1006,7 @@ fn drive_in_pool(
         mechanical_work_j_per_m: books.work,
         mechanical_parts_j_per_m: books.parts().iter().map(|(k, v)| (k.to_string(), *v)).collect(),
         contact_spring_stored_j_per_m: books.contact_stored,
+        hourglass_j_per_m: books.hourglass,
         mechanical_residual_rel: books.residual_rel(),
         mechanical_nonphysical_rel: books.nonphysical_rel(),
         stopped: stopped.as_ref().map(|e| e.to_string()),
