@@ -58,6 +58,8 @@ const BLOCK: (usize, usize) = (8, 6);
 /// The sheared block: long against its height, so that most of its base lies away from
 /// the free ends, where the shear traction falls to zero.
 const SHEARED: (usize, usize) = (32, 8);
+/// A block twice as long as [`BLOCK`].
+const LONG_BLOCK: (usize, usize) = (16, 6);
 /// The mean normal traction the load presses the block with \[Pa\].
 const PRESSURE: f64 = 100e6;
 /// Steps over which the load comes on, as ½(1 − cos(π k / SETTLE)): slowly and smoothly
@@ -124,12 +126,12 @@ enum Hold {
 /// by `hold`, the tool sliding at `speed` along the face under Coulomb friction `mu`;
 /// measures over [`WINDOW`] steps after [`SETTLE`].
 fn slide(face: Face, mu: f64, speed: f64, hold: Hold) -> Slide {
-    slide_with(face, mu, speed, hold, 1, &|_| {}, false, BLOCK)
+    slide_with(face, mu, speed, hold, 1, &|_, _| {}, false, BLOCK)
 }
 
 /// As [`slide`], with the time step divided by `refine` (and `refine` times the steps),
-/// the standard numerical parameters changed by `numerics`, a perfectly plastic block if
-/// `plastic`, `(along, across)` particles.
+/// the standard numerical parameters and the contact changed by `numerics`, a perfectly
+/// plastic block if `plastic`, `(along, across)` particles.
 #[allow(clippy::too_many_arguments)]
 fn slide_with(
     face: Face,
@@ -137,7 +139,7 @@ fn slide_with(
     speed: f64,
     hold: Hold,
     refine: u64,
-    numerics: &dyn Fn(&mut SolidParams),
+    numerics: &dyn Fn(&mut SolidParams, &mut ToolContact),
     plastic: bool,
     (along, across): (usize, usize),
 ) -> Slide {
@@ -170,7 +172,8 @@ fn slide_with(
     let mut params = SolidParams::standard(DX);
     params.plasticity = plastic;
     params.speed_ref = speed;
-    numerics(&mut params);
+    let mut contact = ToolContact::new(g, t0 * speed, 0.1, Friction::Coulomb(Coulomb { mu }), 1.0, mat.flow);
+    numerics(&mut params, &mut contact);
     let mut solid = Solid::new(p, mat, params);
     solid.dt /= refine as f64;
     let dt = solid.dt;
@@ -186,7 +189,6 @@ fn slide_with(
     for i in 0..solid.p.len() {
         solid.p.v[i] = steady(solid.p.x[i], 0.0);
     }
-    let mut contact = ToolContact::new(g, t0 * speed, 0.1, Friction::Coulomb(Coulomb { mu }), 1.0, mat.flow);
     let centre = |s: &Solid| s.p.x.iter().sum::<Vector2<f64>>() / s.p.len() as f64;
     let velocity = |s: &Solid| s.p.v.iter().sum::<Vector2<f64>>() / s.p.len() as f64;
     let (mut sum_t, mut sum_n) = (0.0, 0.0);
@@ -302,10 +304,10 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     // with μ σ_n ten times the shear yield stress k = σ_y/√3: the block shears, and away
     // from its free ends the contact transmits k per unit length of contact.
     let k = material(true).flow.johnson_cook().a / 3f64.sqrt();
-    let capped = |numerics: &dyn Fn(&mut SolidParams)| {
+    let capped = |numerics: &dyn Fn(&mut SolidParams, &mut ToolContact)| {
         slide_with(Face::Rake, 10.0 * k / PRESSURE, 1.0, Hold::Clamped, 1, numerics, true, SHEARED)
     };
-    let s = capped(&|_| {});
+    let s = capped(&|_, _| {});
     check("shear_cap", &s);
     r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
     r.num(case, "shear_cap_k_pa", k);
@@ -316,7 +318,7 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
     // The same with the hourglass stiffness, which resists that mode, and what the
     // stiffness does to the normal force of the worst slide above and to the books.
-    let with_hourglass = |p: &mut SolidParams| p.hourglass = HOURGLASS;
+    let with_hourglass = |p: &mut SolidParams, _: &mut ToolContact| p.hourglass = HOURGLASS;
     let s = capped(&with_hourglass);
     check("shear_cap_hourglass", &s);
     r.num(case, "shear_cap_rel_error_hourglass", (s.inner_shear_traction / k - 1.0).abs());
@@ -329,15 +331,31 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     // The books of a frictionless slide without XSPH: the tool and the load's work against
     // the kinetic, elastic, viscous and spring lines, at Δt and Δt/2.
     let books =
-        |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, &|p| p.xsph = 0.0, false, BLOCK).books;
+        |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, &|p, _| p.xsph = 0.0, false, BLOCK).books;
     let (coarse, fine) = (books(1), books(2));
     r.num(case, "books_work_j_per_m", coarse.work);
     r.num(case, "books_contact_spring_j_per_m", coarse.contact_spring);
     r.below(case, "mechanical_residual_rel", coarse.residual_rel().abs(), 1e-3);
     r.num(case, "mechanical_residual_rel_half_dt", fine.residual_rel());
     r.num(case, "mechanical_residual_ratio_dt_over_half_dt", coarse.residual_rel() / fine.residual_rel());
-    let hourglass = |p: &mut SolidParams| (p.xsph, p.hourglass) = (0.0, HOURGLASS);
+    let hourglass = |p: &mut SolidParams, _: &mut ToolContact| (p.xsph, p.hourglass) = (0.0, HOURGLASS);
     let books = slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), 1, &hourglass, false, BLOCK).books;
     r.num(case, "mechanical_residual_rel_hourglass", books.residual_rel());
     r.num(case, "books_hourglass_rel", books.hourglass / books.work);
+    if !opts.quick {
+        // A block twice as long: without normal damping its contact chatters under
+        // friction (the bounds above hold for the short block); with a dashpot at the
+        // critical damping of each spring (ζ = 1) it is reported beside.
+        for (tag, zeta) in [("", 0.0), ("_damped", 1.0)] {
+            for mu in [0.35, 1.0] {
+                let damped = |_: &mut SolidParams, c: &mut ToolContact| c.damping = zeta;
+                let s = slide_with(Face::Rake, mu, 10.0, Hold::Load(1.0), 1, &damped, false, LONG_BLOCK);
+                if let Some(e) = &s.failed {
+                    eprintln!("{case} long{tag}_mu{mu}: {e}");
+                }
+                r.num(case, &format!("normal_force_fluctuation_long{tag}_mu{mu}"), s.normal_fluctuation);
+                r.num(case, &format!("friction_ratio_long{tag}_mu{mu}"), s.friction_ratio);
+            }
+        }
+    }
 }

@@ -210,6 +210,8 @@ fn plate_run(periods: f64, artificial_stress: bool, frames: Option<&std::path::P
         }
     }
     let mut params = SolidParams::standard(dx);
+    // The suite's two plates run side by side, each on one thread (the same bits).
+    params.par = swarf_kernel::Par::Seq;
     params.plasticity = false;
     // The Courant limit alone: the cap Δt_max of docs/model.md is for the cutting cases.
     params.dt_max = f64::INFINITY;
@@ -289,8 +291,7 @@ pub fn oscillating_plate(opts: &Options, r: &mut Report) {
     if let Some(d) = &frames {
         let _ = std::fs::create_dir_all(d);
     }
-    let on = plate_run(periods, true, frames.as_deref());
-    let off = plate_run(periods, false, None);
+    let (on, off) = rayon::join(|| plate_run(periods, true, frames.as_deref()), || plate_run(periods, false, None));
     r.num(case, "period_theory_s", period_theory);
     r.num(case, "period_s", on.period);
     // Thin-plate theory ignores shear and rotary inertia, and the clamp is not a perfect
