@@ -30,16 +30,8 @@ enum Command {
         /// Change a field: KEY=VALUE, e.g. contact.friction=0.5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Write a checkpoint (DIR/checkpoint.bin) every this many seconds of wall time;
-        /// 0: never.
-        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
-        checkpoint_every: f64,
-        /// When stderr is not a terminal, print a progress line every this many seconds.
-        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
-        log_every: f64,
+        #[command(flatten)]
+        control: RunControl,
         /// Multiply the stable time step by F (diagnostic: F > 1 makes the run unstable on
         /// purpose, to see the watchdog stop it).
         #[arg(long, value_name = "F", default_value_t = 1.0, hide = true)]
@@ -49,15 +41,8 @@ enum Command {
     Resume {
         /// The output directory of the run.
         dir: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Write a checkpoint every this many seconds of wall time; 0: never.
-        #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
-        checkpoint_every: f64,
-        /// When stderr is not a terminal, print a progress line every this many seconds.
-        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
-        log_every: f64,
+        #[command(flatten)]
+        control: RunControl,
     },
     /// A study: the variants of a case over every combination of the --vary values, each
     /// run as its own `swarf run`, and a comparison table. Run again on the same --out, it
@@ -154,38 +139,56 @@ enum Command {
     },
 }
 
+/// How a run's process runs: its threads, checkpoints and progress lines (of a run, a
+/// resumed run, and each run of a study or a fit).
+#[derive(clap::Args, Clone, Copy, Debug)]
+struct RunControl {
+    /// Worker threads (default: all cores); a study or a fit shares them between its jobs.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write a checkpoint (checkpoint.bin in the run's folder) every this many seconds of
+    /// wall time; 0: never.
+    #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+    checkpoint_every: f64,
+    /// Print a progress line every this many seconds: on stderr when it is not a terminal,
+    /// into log.txt for the runs of a study or a fit.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    log_every: f64,
+}
+
+impl RunControl {
+    /// The first value out of range, in words.
+    fn check(&self) -> Result<(), String> {
+        let RunControl { threads, checkpoint_every, log_every } = *self;
+        if threads == Some(0) {
+            return Err("--threads 0: must be a whole number ≥ 1".into());
+        }
+        if !(checkpoint_every.is_finite() && checkpoint_every >= 0.0) {
+            return Err(format!("--checkpoint-every {checkpoint_every}: must be a number of seconds ≥ 0 (0: never)"));
+        }
+        if !(log_every.is_finite() && log_every > 0.0) {
+            return Err(format!("--log-every {log_every}: must be a number of seconds > 0"));
+        }
+        Ok(())
+    }
+}
+
 /// How the runs of a study or a fit are run: each one `swarf run` process.
 #[derive(clap::Args)]
 struct Runs {
     /// Runs at once.
     #[arg(long, default_value_t = 1)]
     jobs: usize,
-    /// Cores to use, shared between the jobs (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Each run writes a checkpoint every this many seconds of wall time; 0: never.
-    #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
-    checkpoint_every: f64,
-    /// Each run writes a progress line to its log.txt every this many seconds.
-    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
-    log_every: f64,
+    #[command(flatten)]
+    control: RunControl,
 }
 
 /// The run options of a study or a fit checked: the first value out of range, in words.
-fn check_runs(jobs: usize, threads: Option<usize>, checkpoint_every: f64, log_every: f64) -> Result<(), String> {
+fn check_runs(jobs: usize, control: &RunControl) -> Result<(), String> {
     if jobs == 0 {
         return Err("--jobs 0: must be a whole number ≥ 1".into());
     }
-    if threads == Some(0) {
-        return Err("--threads 0: must be a whole number ≥ 1".into());
-    }
-    if !(checkpoint_every.is_finite() && checkpoint_every >= 0.0) {
-        return Err(format!("--checkpoint-every {checkpoint_every}: must be a number of seconds ≥ 0 (0: never)"));
-    }
-    if !(log_every.is_finite() && log_every > 0.0) {
-        return Err(format!("--log-every {log_every}: must be a number of seconds > 0"));
-    }
-    Ok(())
+    control.check()
 }
 
 /// Sets the worker threads: `n`, or under Slurm (no `--threads`) the task's
@@ -223,9 +226,7 @@ struct SweepArgs {
     sets: Vec<String>,
     out: PathBuf,
     jobs: usize,
-    threads: Option<usize>,
-    checkpoint_every: f64,
-    log_every: f64,
+    control: RunControl,
     columns: Vec<String>,
     slurm: Option<(Vec<String>, bool)>,
 }
@@ -241,10 +242,10 @@ fn sweep(a: SweepArgs) -> ExitCode {
     if a.vary.is_empty() {
         return fail("swarf sweep needs at least one --vary KEY=V1,V2,...".into());
     }
-    if let Err(e) = check_runs(a.jobs, a.threads, a.checkpoint_every, a.log_every) {
+    if let Err(e) = check_runs(a.jobs, &a.control) {
         return fail(e);
     }
-    let log_every = a.log_every;
+    let log_every = a.control.log_every;
     if let Err(code) = out_folder(&a.out) {
         return code;
     }
@@ -291,7 +292,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
     if let Some((args, dry_run)) = &a.slurm {
         return sweep_slurm(&a, &variants, args, *dry_run, log_every);
     }
-    let cores = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cores = a.control.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let exec = swarf::study::Execution {
         exe: match std::env::current_exe() {
             Ok(p) => p,
@@ -302,7 +303,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
         },
         jobs: a.jobs,
         threads: swarf::study::threads_per_job(cores, a.jobs),
-        checkpoint_every: a.checkpoint_every,
+        checkpoint_every: a.control.checkpoint_every,
         log_every,
     };
     println!("{} variants, {} at once, {} thread(s) each", variants.len(), a.jobs.min(variants.len()), exec.threads);
@@ -341,7 +342,7 @@ fn sweep_slurm(
         exe,
         study: study.clone(),
         sbatch_args: args.to_vec(),
-        checkpoint_every: a.checkpoint_every,
+        checkpoint_every: a.control.checkpoint_every,
         log_every,
     };
     let (script, tasks) = match swarf::study::slurm_script(&job, variants) {
@@ -636,7 +637,7 @@ fn main() -> ExitCode {
             vary,
             sets,
             out,
-            runs: Runs { jobs, threads, checkpoint_every, log_every },
+            runs: Runs { jobs, control },
             columns,
             collect,
             status,
@@ -651,34 +652,25 @@ fn main() -> ExitCode {
                 return sweep_collect(&dir, &columns);
             }
             let slurm = slurm.then_some((slurm_args, dry_run));
-            sweep(SweepArgs { case, vary, sets, out, jobs, threads, checkpoint_every, log_every, columns, slurm })
+            sweep(SweepArgs { case, vary, sets, out, jobs, control, columns, slurm })
         }
-        Command::Fit {
-            measured,
-            free,
-            budget,
-            method,
-            out,
-            runs: Runs { jobs, threads, checkpoint_every, log_every },
-            slurm,
-            slurm_args,
-        } => fit::fit(fit::FitArgs {
-            measured,
-            free,
-            budget,
-            method,
-            out,
-            jobs,
-            threads,
-            checkpoint_every,
-            log_every,
-            slurm: slurm.then_some(slurm_args),
-        }),
-        Command::Run { case, out, sets, threads: n, checkpoint_every, log_every, unsafe_time_step_factor } => {
-            if let Err(code) = threads(n).and_then(|()| out_folder(&out)) {
+        Command::Fit { measured, free, budget, method, out, runs: Runs { jobs, control }, slurm, slurm_args } => {
+            fit::fit(fit::FitArgs {
+                measured,
+                free,
+                budget,
+                method,
+                out,
+                jobs,
+                control,
+                slurm: slurm.then_some(slurm_args),
+            })
+        }
+        Command::Run { case, out, sets, control, unsafe_time_step_factor } => {
+            let Some(mut opts) = run_options(&control) else { return ExitCode::from(2) };
+            if let Err(code) = threads(control.threads).and_then(|()| out_folder(&out)) {
                 return code;
             }
-            let Some(mut opts) = run_options(checkpoint_every) else { return ExitCode::from(2) };
             if !(unsafe_time_step_factor.is_finite() && unsafe_time_step_factor > 0.0) {
                 eprintln!("error: --unsafe-time-step-factor {unsafe_time_step_factor}: must be a number > 0");
                 return ExitCode::from(2);
@@ -689,16 +681,15 @@ fn main() -> ExitCode {
                 Err(code) => return code,
             };
             let bar = progress_bar();
-            let Some(log_every) = log_interval(log_every) else { return ExitCode::from(2) };
-            let result = run_with(&case, &out, &opts, progress(&bar, &case, log_every));
+            let result = run_with(&case, &out, &opts, progress(&bar, &case, control.log_every));
             bar.finish_and_clear();
             report(result, &out)
         }
-        Command::Resume { dir, threads: n, checkpoint_every, log_every } => {
-            if let Err(code) = threads(n) {
+        Command::Resume { dir, control } => {
+            let Some(opts) = run_options(&control) else { return ExitCode::from(2) };
+            if let Err(code) = threads(control.threads) {
                 return code;
             }
-            let Some(opts) = run_options(checkpoint_every) else { return ExitCode::from(2) };
             let case_path = dir.join("case.toml");
             let case = match Case::load(&case_path, &[]) {
                 Ok(c) => c,
@@ -708,30 +699,22 @@ fn main() -> ExitCode {
                 }
             };
             let bar = progress_bar();
-            let Some(log_every) = log_interval(log_every) else { return ExitCode::from(2) };
-            let result = swarf::cutting::resume(&dir, &opts, progress(&bar, &case, log_every)).map(|(_, s)| s);
+            let result = swarf::cutting::resume(&dir, &opts, progress(&bar, &case, control.log_every)).map(|(_, s)| s);
             bar.finish_and_clear();
             report(result, &dir)
         }
     }
 }
 
-fn log_interval(seconds: f64) -> Option<f64> {
-    if seconds.is_finite() && seconds > 0.0 {
-        Some(seconds)
-    } else {
-        eprintln!("error: --log-every {seconds}: must be a number of seconds > 0");
-        None
-    }
-}
-
-/// The options of a run: checkpoints every `checkpoint_every` seconds, and on SIGTERM
-/// (what Slurm sends before a time limit or pre-emption) a checkpoint and a clean stop.
-fn run_options(checkpoint_every: f64) -> Option<RunOptions> {
-    if !(checkpoint_every.is_finite() && checkpoint_every >= 0.0) {
-        eprintln!("error: --checkpoint-every {checkpoint_every}: must be a number of seconds ≥ 0 (0: never)");
+/// The options of a run, `control` checked: checkpoints every `checkpoint_every` seconds,
+/// and on SIGTERM (what Slurm sends before a time limit or pre-emption) a checkpoint and a
+/// clean stop.
+fn run_options(control: &RunControl) -> Option<RunOptions> {
+    if let Err(e) = control.check() {
+        eprintln!("error: {e}");
         return None;
     }
+    let checkpoint_every = control.checkpoint_every;
     let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let interrupt = signal_hook::flag::register(signal_hook::consts::SIGTERM, flag.clone()).ok().map(|_| flag);
     Some(RunOptions {

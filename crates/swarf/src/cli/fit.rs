@@ -16,9 +16,7 @@ pub struct FitArgs {
     pub method: Option<Method>,
     pub out: PathBuf,
     pub jobs: usize,
-    pub threads: Option<usize>,
-    pub checkpoint_every: f64,
-    pub log_every: f64,
+    pub control: super::RunControl,
     /// With Slurm: the sbatch options.
     pub slurm: Option<Vec<String>>,
 }
@@ -56,7 +54,7 @@ pub fn fit(a: FitArgs) -> ExitCode {
 
 /// The input checked: the conditions, the free parameters and the method.
 fn checked(a: &FitArgs) -> Result<(Vec<Condition>, Vec<Free>, Method), String> {
-    super::check_runs(a.jobs, a.threads, a.checkpoint_every, a.log_every)?;
+    super::check_runs(a.jobs, &a.control)?;
     if a.out.exists() && !a.out.is_dir() {
         return Err(format!("--out {}: exists and is not a folder", a.out.display()));
     }
@@ -156,13 +154,13 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
             None => return fail("--slurm: sbatch is not on PATH (is this a Slurm login node?)".into(), 2),
         },
     };
-    let cores = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cores = a.control.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let exec = swarf::study::Execution {
         exe,
         jobs: a.jobs,
         threads: swarf::study::threads_per_job(cores, a.jobs),
-        checkpoint_every: a.checkpoint_every,
-        log_every: a.log_every,
+        checkpoint_every: a.control.checkpoint_every,
+        log_every: a.control.log_every,
     };
     let load = |p: Option<&Path>, sets: &[String]| case(p, sets);
     let mut runs = fit::Runs { dir: a.out.clone(), conditions, free, exec, slurm, load: &load, done: Vec::new() };
