@@ -24,6 +24,23 @@ fn shipped_cases_parse() {
     assert_eq!(missing.status.code(), Some(2));
 }
 
+/// A reader that stops early (`swarf cases default | head -1`): the closed pipe ends the
+/// printing, not the program with a panic.
+#[test]
+fn a_closed_stdout_is_no_panic() {
+    let mut child = Command::new(swarf_binary())
+        .args(["cases", "default"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    // The read end closes before the program has printed.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("the binary ends");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !err.contains("panicked"), "{:?}: {err}", out.status);
+}
+
 #[test]
 fn a_tiny_cut_through_the_binary_writes_every_output() {
     let out = std::env::temp_dir().join(format!("swarf-e2e-{}", std::process::id()));

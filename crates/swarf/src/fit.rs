@@ -808,7 +808,7 @@ impl Evaluator for Runs<'_> {
                         1 => format!("evaluation {}", first + 1),
                         n => format!("evaluations {}–{}", first + 1, first + n),
                     };
-                    println!("== {which}: job array {}", path.display());
+                    crate::say!("== {which}: job array {}", path.display());
                     let o = std::process::Command::new(&s.sbatch)
                         .arg("--wait")
                         .arg(&path)

@@ -20,3 +20,22 @@ pub use swarf_solid::{
     StepError, StepInfo, Thermal, ThermalAudit, ThermalSetup,
 };
 pub use swarf_solid::{checkpoint, material_point, particles, solid, thermal};
+
+/// `println!` to stdout that gives up quietly when stdout is gone (a closed pipe, as in
+/// `swarf cases | head`): what swarf prints is a report, its results are in its files.
+#[macro_export]
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use ::std::io::Write as _;
+        let _ = ::std::writeln!(::std::io::stdout(), $($t)*);
+    }};
+}
+
+/// `print!` with the behaviour of [`say!`].
+#[macro_export]
+macro_rules! say_part {
+    ($($t:tt)*) => {{
+        use ::std::io::Write as _;
+        let _ = ::std::write!(::std::io::stdout(), $($t)*);
+    }};
+}

@@ -306,7 +306,7 @@ fn sweep(a: SweepArgs) -> ExitCode {
         checkpoint_every: a.control.checkpoint_every,
         log_every,
     };
-    println!("{} variants, {} at once, {} thread(s) each", variants.len(), a.jobs.min(variants.len()), exec.threads);
+    swarf::say!("{} variants, {} at once, {} thread(s) each", variants.len(), a.jobs.min(variants.len()), exec.threads);
     if let Err(e) = swarf::study::execute(&a.out, &variants, &exec) {
         return fail(e);
     }
@@ -357,19 +357,23 @@ fn sweep_slurm(
         eprintln!("error: cannot write {}: {e}", path.display());
         return ExitCode::from(1);
     }
-    println!("job array: {} (tasks {})", path.display(), if tasks.is_empty() { "none".into() } else { tasks.clone() });
+    swarf::say!(
+        "job array: {} (tasks {})",
+        path.display(),
+        if tasks.is_empty() { "none".into() } else { tasks.clone() }
+    );
     if tasks.is_empty() {
-        println!("every variant is done: nothing to submit; `swarf sweep --collect {}`", study.display());
+        swarf::say!("every variant is done: nothing to submit; `swarf sweep --collect {}`", study.display());
         return ExitCode::SUCCESS;
     }
     let Some(Some(sbatch)) = sbatch else {
-        println!("not submitted (--dry-run): sbatch {}", path.display());
+        swarf::say!("not submitted (--dry-run): sbatch {}", path.display());
         return ExitCode::SUCCESS;
     };
     match std::process::Command::new(sbatch).arg(&path).output() {
         Ok(o) if o.status.success() => {
-            print!("{}", String::from_utf8_lossy(&o.stdout));
-            println!("when it has run: swarf sweep --collect {} (progress: swarf sweep --status)", study.display());
+            swarf::say_part!("{}", String::from_utf8_lossy(&o.stdout));
+            swarf::say!("when it has run: swarf sweep --collect {} (progress: swarf sweep --status)", study.display());
             ExitCode::SUCCESS
         }
         Ok(o) => {
@@ -420,13 +424,13 @@ fn write_comparison(study: &std::path::Path, file: &swarf::study::StudyFile, col
         eprintln!("error: cannot write {}: {e}", path.display());
         return ExitCode::from(1);
     }
-    print!("{table}");
-    println!("comparison: {}", path.display());
+    swarf::say_part!("{table}");
+    swarf::say!("comparison: {}", path.display());
     for (name, why) in &absent {
-        println!("missing from the table: {name}: {why}");
+        swarf::say!("missing from the table: {name}: {why}");
     }
     match sweep_plot(study) {
-        Ok(p) => p.iter().for_each(|p| println!("chart: {}", p.display())),
+        Ok(p) => p.iter().for_each(|p| swarf::say!("chart: {}", p.display())),
         Err(e) => eprintln!("warning: chart not made: {e}"),
     }
     if absent.iter().any(|(_, why)| why.starts_with("failed")) { ExitCode::from(1) } else { ExitCode::SUCCESS }
@@ -496,9 +500,9 @@ fn sweep_status(dir: &std::path::Path) -> ExitCode {
             Err(e) => (2, e),
         };
         counts[k] += 1;
-        println!("{name}: {what}");
+        swarf::say!("{name}: {what}");
     }
-    println!(
+    swarf::say!(
         "{} variants: {} done, {} running or interrupted, {} failed, {} not started",
         file.variants.len(),
         counts[0],
@@ -509,7 +513,7 @@ fn sweep_status(dir: &std::path::Path) -> ExitCode {
     if counts[1] + counts[3] > 0 {
         let per = if walls.is_empty() { f64::NAN } else { walls.iter().sum::<f64>() / walls.len() as f64 };
         let total = left + counts[3] as f64 * per;
-        println!(
+        swarf::say!(
             "time left: about {} of run time in all (the running variants' estimates{}), to divide by the variants run at once",
             hms(total),
             if counts[3] > 0 { " and the finished ones' mean for those not started" } else { "" }
@@ -602,7 +606,7 @@ fn main() -> ExitCode {
             let path = out.unwrap_or_else(|| PathBuf::from("chip-overlay.png"));
             match swarf::run_plots::plot_chips(&dirs, &path) {
                 Ok(()) => {
-                    println!("{}", path.display());
+                    swarf::say!("{}", path.display());
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
@@ -623,7 +627,7 @@ fn main() -> ExitCode {
                 if dir.join("comparison.csv").is_file() { sweep_plot(dir) } else { swarf::run_plots::plot_run(dir) };
             match result {
                 Ok(files) => {
-                    files.iter().for_each(|f| println!("{}", f.display()));
+                    files.iter().for_each(|f| swarf::say!("{}", f.display()));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
@@ -791,7 +795,7 @@ fn hms(seconds: f64) -> String {
 fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode {
     match result {
         Ok(s) => {
-            println!(
+            swarf::say!(
                 "Fc {:.1} N/mm, Ft {:.1} N/mm (steady {:.3}–{:.3} mm); Tmax {:.0} K; audit imbalance {:.2e}; {} steps in {:.1} s",
                 s.fc_mean_n_per_mm,
                 s.ft_mean_n_per_mm,
@@ -802,7 +806,7 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                 s.steps,
                 s.wall_seconds
             );
-            println!(
+            swarf::say!(
                 "rake face: chip {:.0} K, tool {:.0} K over the steady window ({:.0} K, {:.0} K at the end); \
                  chip thickness {:.3} mm; deepest penetration {:.3} Δx",
                 s.rake_face_temperature_chip_mean_k,
@@ -813,13 +817,13 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                 s.max_tool_penetration_over_dx
             );
             let pct = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.0} %", 100.0 * v));
-            println!(
+            swarf::say!(
                 "Laplacian: FMFS at {} of the chip's particles and {} of the workpiece's over the steady window",
                 pct(s.fmfs_share_chip),
                 pct(s.fmfs_share_workpiece)
             );
             let [plastic, friction, surface, held] = s.heat_j_per_m;
-            println!(
+            swarf::say!(
                 "energy audit [J/m]: plastic {plastic:.4e} + friction {friction:.4e} in, surface {surface:.4e} + \
                  Dirichlet {held:.4e} out, imbalance {:.2e}",
                 s.energy_imbalance_rel
@@ -836,15 +840,15 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                     v("other")
                 )
             };
-            println!("Fc by feature [N/mm]: {}", split("fc"));
-            println!("Ft by feature [N/mm]: {}", split("ft"));
+            swarf::say!("Fc by feature [N/mm]: {}", split("fc"));
+            swarf::say!("Ft by feature [N/mm]: {}", split("ft"));
             // No episode may end in the window (a chip that never leaves the face).
             let episodes = if s.mean_contact_episode_steps.is_finite() {
                 format!("{:.1} steps", s.mean_contact_episode_steps)
             } else {
                 "none ended in the steady window".into()
             };
-            println!(
+            swarf::say!(
                 "rake contacts: friction/normal {:.3} (bound {:.1} N/mm), slipping {:.1} %, stick slip speed {:.3} m/s, \
                  sticking length {:.3} mm; contact episodes {episodes}",
                 s.rake_friction_ratio,
@@ -854,14 +858,14 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                 s.sticking_length_mm,
             );
             let parts: Vec<String> = s.mechanical_parts_j_per_m.iter().map(|(k, v)| format!("{k} {v:.4e}")).collect();
-            println!(
+            swarf::say!(
                 "mechanical audit [J/m]: tool work {:.4e} = {}; residual {:.2e}, made by the numerics {:.2e} of the work",
                 s.mechanical_work_j_per_m,
                 parts.join(" + "),
                 s.mechanical_residual_rel,
                 s.mechanical_nonphysical_rel
             );
-            println!("outputs in {}", out.display());
+            swarf::say!("outputs in {}", out.display());
             ExitCode::SUCCESS
         }
         Err(RunError::Solver(e, _)) => {
@@ -906,22 +910,22 @@ const SHIPPED: [(&str, &str, &str); 4] = [
 fn cases(name: Option<&str>) -> ExitCode {
     match name {
         None => {
-            println!(
+            swarf::say!(
                 "{:<18} the built-in default: ti6al4v-318, coarse (11 particles over the height, 0.3 mm of cut)",
                 "default"
             );
             for (n, what, _) in SHIPPED {
-                println!("{n:<18} {what}");
+                swarf::say!("{n:<18} {what}");
             }
             ExitCode::SUCCESS
         }
         Some("default") => {
-            print!("{}", Case::builtin_default().to_toml());
+            swarf::say_part!("{}", Case::builtin_default().to_toml());
             ExitCode::SUCCESS
         }
         Some(other) => match SHIPPED.iter().find(|(n, _, _)| *n == other) {
             Some((_, _, text)) => {
-                print!("{text}");
+                swarf::say_part!("{text}");
                 ExitCode::SUCCESS
             }
             None => {

@@ -141,7 +141,7 @@ pub fn execute(study: &Path, variants: &[Variant], exec: &Execution) -> Result<(
     for v in variants {
         let dir = study.join(&v.name);
         match state(&dir, Some(&v.text))? {
-            State::Done => println!("== {}: done, skipped", v.name),
+            State::Done => crate::say!("== {}: done, skipped", v.name),
             s => queue.push((v, s == State::Resumable)),
         }
     }
@@ -181,7 +181,7 @@ pub fn execute(study: &Path, variants: &[Variant], exec: &Execution) -> Result<(
                 .stderr(Stdio::from(err))
                 .spawn()
                 .map_err(|e| format!("cannot start {}: {e}", exec.exe.display()))?;
-            println!(
+            crate::say!(
                 "== {}: {} on {} thread{} → {}",
                 v.name,
                 if resume { "resumed from its checkpoint" } else { "started" },
@@ -206,9 +206,9 @@ pub fn execute(study: &Path, variants: &[Variant], exec: &Execution) -> Result<(
             let dir = study.join(&v.name);
             let wall = started.elapsed().as_secs_f64();
             if status.success() {
-                println!("== {}: done in {wall:.0} s", v.name);
+                crate::say!("== {}: done in {wall:.0} s", v.name);
             } else if status.code() == Some(4) {
-                println!("== {}: interrupted after {wall:.0} s, its checkpoint written", v.name);
+                crate::say!("== {}: interrupted after {wall:.0} s, its checkpoint written", v.name);
             } else {
                 let reason = format!("{status}: {}", last_error(&dir.join("log.txt")));
                 let _ = std::fs::write(dir.join(FAILED), format!("{reason}\n"));

@@ -120,7 +120,7 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
     let plan_path = a.out.join("fit-plan.json");
     if let Ok(text) = std::fs::read_to_string(&plan_path) {
         match serde_json::from_str::<Plan>(&text) {
-            Ok(old) if old == plan => println!("resuming the fit in {}", a.out.display()),
+            Ok(old) if old == plan => swarf::say!("resuming the fit in {}", a.out.display()),
             Ok(old) => {
                 let free: Vec<String> =
                     old.free.iter().map(|f| format!("--free {}={}..{}", f.key, f.lo, f.hi)).collect();
@@ -164,7 +164,7 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
     };
     let load = |p: Option<&Path>, sets: &[String]| case(p, sets);
     let mut runs = fit::Runs { dir: a.out.clone(), conditions, free, exec, slurm, load: &load, done: Vec::new() };
-    println!(
+    swarf::say!(
         "fit of {} by {:?}: at most {} evaluations, {} run{} each",
         free.iter().map(|f| f.key.as_str()).collect::<Vec<_>>().join(", "),
         method,
@@ -199,7 +199,7 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
         for (key, q) in &c.measured {
             let Some(v) = fit::simulation_se_key(key).and_then(|s| json[s].as_f64()) else { continue };
             if v > q.sd {
-                println!(
+                swarf::say!(
                     "note: condition {}: the run's own standard error of {key}, {v:.4}, exceeds the measured sd {}: \
                      the simulation's scatter limits the fit (a finer resolution or a longer steady window reduces it)",
                     k + 1,
@@ -232,20 +232,24 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
     if let Err(e) = swarf::plot::fit_panels(&png, &objective, &params, &names) {
         eprintln!("warning: {}: {e}", png.display());
     }
-    println!(
+    swarf::say!(
         "best of {} evaluations ({} failed): χ² = {:.4} over {} measured quantities",
-        report.evaluations, report.failed, report.objective, report.measurements
+        report.evaluations,
+        report.failed,
+        report.objective,
+        report.measurements
     );
     for f in free {
         let iv = report.interval.as_ref().map(|m| m[&f.key]);
         match iv {
-            Some(iv) => println!("  {} = {} (Δχ² = 1: {} .. {})", f.key, report.best[&f.key], iv.lo, iv.hi),
-            None => println!(
+            Some(iv) => swarf::say!("  {} = {} (Δχ² = 1: {} .. {})", f.key, report.best[&f.key], iv.lo, iv.hi),
+            None => swarf::say!(
                 "  {} = {} (no interval: too few evaluations near the best point, or the measurements do not see it)",
-                f.key, report.best[&f.key]
+                f.key,
+                report.best[&f.key]
             ),
         }
     }
-    println!("fit: {} (every evaluation: {})", fit_json.display(), a.out.join("fit.csv").display());
+    swarf::say!("fit: {} (every evaluation: {})", fit_json.display(), a.out.join("fit.csv").display());
     ExitCode::SUCCESS
 }
