@@ -116,6 +116,40 @@ fn a_killed_study_resumes_and_ends_with_the_table_of_an_uninterrupted_one() {
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
 
+/// SIGTERM to the study alone (as Slurm or `kill` sends it): its running variants get it
+/// too and write their checkpoints, the study stops with exit 4, and the same command
+/// goes on from there.
+#[test]
+fn a_terminated_study_passes_the_signal_to_its_runs() {
+    let c = fresh("terminated");
+    // No periodic checkpoints: a checkpoint can only come from the signal.
+    let flags = ["--jobs", "2", "--checkpoint-every", "0", "--log-every", "0.05"];
+    let child = sweep(&c, &flags).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn();
+    let child = child.unwrap();
+    let start = Instant::now();
+    let variants = ["contact.friction=0.3", "contact.friction=0.6"];
+    // Both runs are in their time loop once each has logged progress.
+    let logged = |v: &str| std::fs::read_to_string(c.join(v).join("log.txt")).is_ok_and(|t| t.contains("step"));
+    while !variants.iter().all(|v| logged(v)) {
+        assert!(start.elapsed() < Duration::from_secs(600), "the runs logged nothing in 10 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let sent = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(4), "{}", text(&out));
+    for v in variants {
+        let dir = c.join(v);
+        assert!(dir.join("checkpoint.bin").is_file(), "{v}: no checkpoint\n{}", text(&out));
+        assert!(!dir.join("failed.txt").exists() && !dir.join("summary.json").exists(), "{v}");
+    }
+    let out = sweep(&c, &["--jobs", "2"]).output().unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    assert_eq!(text(&out).matches("resumed from its checkpoint").count(), 2, "{}", text(&out));
+    assert!(c.join("comparison.csv").is_file());
+    let _ = std::fs::remove_dir_all(&c);
+}
+
 #[test]
 fn bad_study_input_exits_2_naming_the_problem() {
     let d = fresh("bad");

@@ -305,9 +305,14 @@ fn sweep(a: SweepArgs) -> ExitCode {
         threads: swarf::study::threads_per_job(cores, a.jobs),
         checkpoint_every: a.control.checkpoint_every,
         log_every,
+        interrupt: sigterm_flag(),
     };
     swarf::say!("{} variants, {} at once, {} thread(s) each", variants.len(), a.jobs.min(variants.len()), exec.threads);
     if let Err(e) = swarf::study::execute(&a.out, &variants, &exec) {
+        if exec.interrupted() {
+            eprintln!("stopped: {e}");
+            return ExitCode::from(4);
+        }
         return fail(e);
     }
     write_comparison(&a.out, &file, &columns)
@@ -719,13 +724,18 @@ fn run_options(control: &RunControl) -> Option<RunOptions> {
         return None;
     }
     let checkpoint_every = control.checkpoint_every;
-    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let interrupt = signal_hook::flag::register(signal_hook::consts::SIGTERM, flag.clone()).ok().map(|_| flag);
     Some(RunOptions {
         checkpoint_every: (checkpoint_every > 0.0).then_some(checkpoint_every),
-        interrupt,
+        interrupt: sigterm_flag(),
         ..RunOptions::default()
     })
+}
+
+/// A flag that SIGTERM sets (what Slurm sends before a time limit or pre-emption, and
+/// `kill` by default), if the handler could be installed.
+fn sigterm_flag() -> Option<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    signal_hook::flag::register(signal_hook::consts::SIGTERM, flag.clone()).ok().map(|_| flag)
 }
 
 fn progress_bar() -> ProgressBar {

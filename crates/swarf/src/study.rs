@@ -124,6 +124,15 @@ pub struct Execution {
     pub checkpoint_every: f64,
     /// `--log-every` of each variant \[s\].
     pub log_every: f64,
+    /// Set on SIGTERM: the running variants get it too (and checkpoint), no more start.
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl Execution {
+    /// Whether a SIGTERM has come.
+    pub fn interrupted(&self) -> bool {
+        self.interrupt.as_ref().is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 /// The threads of each of `jobs` variants run at once on `cores` cores: the cores shared
@@ -135,7 +144,8 @@ pub fn threads_per_job(cores: usize, jobs: usize) -> usize {
 /// Runs every variant not yet done, `jobs` at a time: resumes interrupted ones from their
 /// checkpoints, runs the rest afresh; reports on stdout as variants start and end. A
 /// variant that fails leaves its reason in its folder (`failed.txt`), where [`collect`]
-/// finds it.
+/// finds it. On SIGTERM ([`Execution::interrupt`]) the running variants get the signal
+/// and write their checkpoints, none starts, and the result is an error saying so.
 pub fn execute(study: &Path, variants: &[Variant], exec: &Execution) -> Result<(), String> {
     let mut queue = Vec::new();
     for v in variants {
@@ -147,8 +157,17 @@ pub fn execute(study: &Path, variants: &[Variant], exec: &Execution) -> Result<(
     }
     let mut queue = queue.into_iter();
     let mut running: Vec<(&Variant, Child, Instant)> = Vec::new();
+    let mut forwarded = false;
     loop {
-        while running.len() < exec.jobs {
+        if exec.interrupted() && !forwarded {
+            forwarded = true;
+            for (_, child, _) in &running {
+                let pid = rustix::process::Pid::from_child(child);
+                let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
+            }
+            crate::say!("== SIGTERM: passed to the {} running variant(s), none starts", running.len());
+        }
+        while !forwarded && running.len() < exec.jobs {
             let Some((v, resume)) = queue.next() else { break };
             let dir = study.join(&v.name);
             std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -209,12 +228,18 @@ pub fn execute(study: &Path, variants: &[Variant], exec: &Execution) -> Result<(
                 crate::say!("== {}: done in {wall:.0} s", v.name);
             } else if status.code() == Some(4) {
                 crate::say!("== {}: interrupted after {wall:.0} s, its checkpoint written", v.name);
+            } else if forwarded {
+                // Stopped by the signal before it could act on it: it starts again next time.
+                crate::say!("== {}: stopped ({status}) before its first checkpoint", v.name);
             } else {
                 let reason = format!("{status}: {}", last_error(&dir.join("log.txt")));
                 let _ = std::fs::write(dir.join(FAILED), format!("{reason}\n"));
                 eprintln!("error: {}: {reason}", v.name);
             }
         }
+    }
+    if forwarded {
+        return Err("interrupted by SIGTERM: the same command goes on from the checkpoints".into());
     }
     Ok(())
 }

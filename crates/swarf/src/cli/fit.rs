@@ -161,6 +161,7 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
         threads: swarf::study::threads_per_job(cores, a.jobs),
         checkpoint_every: a.control.checkpoint_every,
         log_every: a.control.log_every,
+        interrupt: super::sigterm_flag(),
     };
     let load = |p: Option<&Path>, sets: &[String]| case(p, sets);
     let mut runs = fit::Runs { dir: a.out.clone(), conditions, free, exec, slurm, load: &load, done: Vec::new() };
@@ -174,6 +175,10 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
     );
     let evaluations = match fit::minimise(method, free, conditions, a.budget, &mut runs) {
         Ok(e) => e,
+        Err(e) if runs.exec.interrupted() => {
+            eprintln!("stopped: {e}");
+            return ExitCode::from(4);
+        }
         Err(e) => return fail(e, 1),
     };
     let resolution = conditions
