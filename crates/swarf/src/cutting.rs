@@ -1031,6 +1031,24 @@ fn drive_in_pool(
 mod tests {
     use super::*;
 
+    /// What summary.json says is what a study, a fit or a plot reads back, to the bit
+    /// (serde_json's exact float parsing; its default parser is off by an ulp for about a
+    /// quarter of all doubles).
+    #[test]
+    fn summary_numbers_read_back_to_the_bit() {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            // Magnitudes from 1e-77 to 1e+77, both signs.
+            let v = f64::from_bits((x >> 2) | 0x3000_0000_0000_0000) * if x & 1 == 0 { 1.0 } else { -1.0 };
+            let text = serde_json::to_string(&serde_json::json!({ "fc_mean_n_per_mm": v })).unwrap();
+            let back: serde_json::Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(back["fc_mean_n_per_mm"].as_f64().map(f64::to_bits), Some(v.to_bits()), "{text}");
+        }
+    }
+
     #[test]
     fn the_standard_error_of_the_steady_means_from_batches() {
         // Ten batches of two samples, F_c = b and F_t = 2b in batch b, after a transient
