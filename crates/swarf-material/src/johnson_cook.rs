@@ -41,6 +41,18 @@ pub struct FlowStress {
     pub d_temp: f64,
 }
 
+/// d(B ε^n)/dε at ε = 0 \[Pa\]: +∞ for n < 1, B for n = 1, 0 for n > 1.
+#[inline]
+pub(crate) fn power_slope_at_zero(b: f64, n: f64) -> f64 {
+    if n < 1.0 {
+        f64::INFINITY
+    } else if n == 1.0 {
+        b
+    } else {
+        0.0
+    }
+}
+
 impl JohnsonCook {
     /// Strain-hardening factor A + B ε_p^n \[Pa\] and its derivative.
     #[inline]
@@ -49,15 +61,7 @@ impl JohnsonCook {
         let power = eps.powf(self.n);
         let value = self.a + self.b * power;
         // ε^(n−1) as ε^n / ε: one power for both.
-        let slope = if eps > 0.0 {
-            self.b * self.n * (power / eps)
-        } else if self.n < 1.0 {
-            f64::INFINITY
-        } else if self.n == 1.0 {
-            self.b
-        } else {
-            0.0
-        };
+        let slope = if eps > 0.0 { self.b * self.n * (power / eps) } else { power_slope_at_zero(self.b, self.n) };
         (value, slope)
     }
 

@@ -64,14 +64,11 @@ impl Tanh {
         let decay = (-eps.powf(self.a)).exp();
         let value = jc.a + jc.b * power * decay;
         // d/dε [ε^n e^(−ε^a)] = ε^n e^(−ε^a) (n/ε − a ε^(a−1)).
+        // At ε = 0 the decay is 1 with zero slope: the slope of B ε^n alone.
         let slope = if eps > 0.0 {
             jc.b * power * decay * (jc.n / eps - self.a * eps.powf(self.a - 1.0))
-        } else if jc.n < 1.0 {
-            f64::INFINITY
-        } else if jc.n == 1.0 {
-            jc.b
         } else {
-            0.0
+            crate::johnson_cook::power_slope_at_zero(jc.b, jc.n)
         };
         (value, slope)
     }
@@ -106,12 +103,6 @@ impl Tanh {
         FlowStress { sigma, d_eps, d_rate: h * dr * th * phi, d_temp: 0.0 }
     }
 
-    /// σ_y(ε_p, ε̇_p, T) \[Pa\].
-    #[inline]
-    pub fn sigma(&self, eps: f64, eps_dot: f64, t: f64) -> f64 {
-        self.evaluate_at(eps, eps_dot, &self.at_temperature(t)).sigma
-    }
-
     /// σ_y and its three partial derivatives.
     pub fn evaluate(&self, eps: f64, eps_dot: f64, t: f64) -> FlowStress {
         let at = self.at_temperature(t);
@@ -137,7 +128,7 @@ impl Tanh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::presets;
+    use crate::{FlowStressLaw, presets};
 
     /// The published Ti6Al4V softening constants on the Johnson–Cook part of the presets.
     fn law() -> Tanh {
