@@ -416,8 +416,8 @@ struct Rates {
     as_power: f64,
     /// The hourglass force over the mass, part of `dv` [m s⁻²].
     hg: Vector2<f64>,
-    /// The hourglass F for the next step's half step: (I + Δt L) F_fit, F_fit the
-    /// deformation gradient fitted to the neighbours at this one [–].
+    /// The hourglass F for the next step's half step, fitted to the neighbours' pair
+    /// vectors there [–].
     f_next: [[f64; 2]; 2],
 }
 
@@ -993,12 +993,16 @@ impl Solid {
         always_store: bool,
     ) -> bool {
         let refresh = self.thermal.is_some() && self.step % self.conduction_every == 0;
-        let store = always_store || self.keep_neighbours || refresh;
+        let hourglass = self.params.hourglass > 0.0;
+        let store = always_store || self.keep_neighbours || refresh || hourglass;
         // The contact forces read no neighbours and write nothing the pair pass reads
         // except the external force, which it adds to the acceleration.
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p, self.params.par);
         lap(clock, &mut self.times.contact);
         let rebuilt = self.pair_pass(store);
+        if hourglass {
+            self.hourglass_pass();
+        }
         self.nl_fresh = store;
         lap(clock, &mut self.times.pairs);
         if let Some(th) = self.thermal.as_mut() {
@@ -1006,6 +1010,46 @@ impl Solid {
         }
         lap(clock, &mut self.times.thermal);
         rebuilt
+    }
+
+    /// The hourglass force over the rows the pair pass stored (half-step positions), added
+    /// to each particle's acceleration after the pair terms, and the F of the next half
+    /// step fitted to the neighbours' pair vectors a step on, x_ij + Δt (v_j − v_i) (where
+    /// the fit fails, F is kept). Each particle sums its own row in order: the same bits on
+    /// any number of threads.
+    fn hourglass_pass(&mut self) {
+        let (nl, xh, vh, vol, refs) = (&self.nl, &self.xh, &self.vh, &self.vol, &self.hourglass);
+        let (dt, rhoh) = (self.dt, &self.rhoh);
+        let scale = -0.5 * self.params.hourglass * self.material.elastic.young;
+        let par = self.params.par;
+        self.rates.par_iter_mut().enumerate().with_min_len(par.min_len(256)).with_max_len(TASK_LEN).for_each(
+            |(i, out)| {
+                let (xi, fi) = (Vector2::new(refs[i].rows[0][0], refs[i].rows[0][1]), refs[i].f());
+                let (mut sum, mut a, mut b) = (Vector2::zeros(), [0.0; 3], [[0.0; 2]; 2]);
+                for pr in nl.neighbours(i) {
+                    let j = pr.j();
+                    let fj = refs[j].f();
+                    // X_ij = X_j − X_i, its image under F̄ = ½ (F_i + F_j), and δ_ij |x_ij| =
+                    // (F̄ X_ij − x_ij) · x_ij: then δ_ij e_ij = δ_ij |x_ij| x_ij / |x_ij|².
+                    let q = Vector2::new(refs[j].rows[0][0], refs[j].rows[0][1]) - xi;
+                    let f = |r: usize, c: usize| 0.5 * (fi[r][c] + fj[r][c]);
+                    let pred = Vector2::new(f(0, 0) * q.x + f(0, 1) * q.y, f(1, 0) * q.x + f(1, 1) * q.y);
+                    let x = xh[j] - xh[i];
+                    let wv = pr.w * vol[j];
+                    let dr = (pred.x - x.x) * x.x + (pred.y - x.y) * x.y;
+                    sum += x * (dr * wv / (x.norm_squared() * q.norm_squared()));
+                    let next = x + (vh[j] - vh[i]) * dt;
+                    (a[0], a[1], a[2]) = (a[0] + wv * q.x * q.x, a[1] + wv * q.x * q.y, a[2] + wv * q.y * q.y);
+                    for (r, n) in [next.x, next.y].into_iter().enumerate() {
+                        b[r][0] += wv * n * q.x;
+                        b[r][1] += wv * n * q.y;
+                    }
+                }
+                out.hg = sum * (scale / rhoh[i]);
+                out.dv += out.hg;
+                out.f_next = fitted_gradient(a, b).unwrap_or(fi);
+            },
+        );
     }
 
     fn pair_pass(&mut self, store: bool) -> bool {
@@ -1029,7 +1073,7 @@ impl Solid {
     /// Returns whether the candidates were rebuilt.
     fn pair_pass_with(&mut self, f_n: impl Fn(f64x4) -> f64x4 + Sync, store: bool) -> bool {
         let (vol, p, terms) = (&self.vol, &self.p, &self.terms);
-        let (dt, half_dt) = (self.dt, 0.5 * self.dt);
+        let half_dt = 0.5 * self.dt;
         let g = self.material.elastic.shear_modulus();
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
@@ -1037,8 +1081,6 @@ impl Solid {
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
-        let (use_hg, hg_refs) = (prm.hourglass > 0.0, &self.hourglass);
-        let hg_scale = -0.5 * prm.hourglass * self.material.elastic.young;
         let (load, loaded) = (self.body_force, self.body_force != Vector2::zeros());
         let xh = &self.xh;
         let kernel = &self.kernel;
@@ -1061,13 +1103,7 @@ impl Solid {
             // and XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij (v_j − v_i is the negated v_ij,
             // exactly, so the terms are subtracted).
             let [mut accx, mut accy, mut pwv, mut asv, mut xsx, mut xsy] = [f64x4::splat(0.0); 6];
-            // The hourglass sum Σ_j V_j W_ij δ_ij e_ij / |X_ij|², by component.
-            let [mut hgx, mut hgy] = [f64x4::splat(0.0); 2];
-            // The moments of the fit of F: A = Σ V W X ⊗ X (xx, xy, yy), B = Σ V W x ⊗ X.
-            let [mut m00, mut m01, mut m11] = [f64x4::splat(0.0); 3];
-            let mut mb = [[f64x4::splat(0.0); 2]; 2];
             let splat = f64x4::splat;
-            let [[rxi, ryi, fi00, fi01], [fi10, fi11, _, _]] = hg_refs[i].rows.map(|r| r.map(splat));
             let (ai, ri) = (ti.a().map(splat), ti.r().map(splat));
             let (vix, viy, xix, xiy) = (splat(vi.x), splat(vi.y), splat(xi.x), splat(xi.y));
             let (rho_i2, ci2, h2, eta2, half) = (splat(rho_i), splat(ti.c()), splat(h), splat(eta2h2), splat(0.5));
@@ -1093,8 +1129,7 @@ impl Solid {
                     None => kernel.w_f_x4(r2.sqrt()),
                 };
                 let (gx, gy) = (rx * f, ry * f);
-                let vol_j = f64x4::new(jl.map(|j| vol[j]));
-                let vf = vol_j * f;
+                let vf = f64x4::new(jl.map(|j| vol[j])) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
                 let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((len - 4 * g) as f64));
                 let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
@@ -1108,29 +1143,6 @@ impl Solid {
                     }
                     let (fx, fy) = (r[0] * gx + r[2] * gy, r[2] * gx + r[1] * gy);
                     as_term = half * mj * (vx_ * fx + vy_ * fy);
-                }
-                if use_hg {
-                    let k = jl.map(|j| &hg_refs[j]);
-                    let [u0, u1] = [0, 1].map(|row| f64x4::transpose(k.map(|k| f64x4::new(k.rows[row]))));
-                    // X_ij = X_j − X_i, its image under F̄ = ½ (F_i + F_j), and δ_ij |x_ij| =
-                    // (F̄ X_ij − x_ij) · x_ij: then δ_ij e_ij = δ_ij |x_ij| x_ij / |x_ij|².
-                    let (qx, qy) = (u0[0] - rxi, u0[1] - ryi);
-                    let (f00, f01) = (half * (fi00 + u0[2]), half * (fi01 + u0[3]));
-                    let (f10, f11) = (half * (fi10 + u1[0]), half * (fi11 + u1[1]));
-                    let (px, py) = (f00 * qx + f01 * qy, f10 * qx + f11 * qy);
-                    let dr = (px - rx) * rx + (py - ry) * ry;
-                    let c = dr * w * vol_j / (r2 * (qx * qx + qy * qy));
-                    hgx += live.bitselect(c * rx, zero);
-                    hgy += live.bitselect(c * ry, zero);
-                    let wv = live.bitselect(w * vol_j, zero);
-                    let (wqx, wqy) = (wv * qx, wv * qy);
-                    m00 += wqx * qx;
-                    m01 += wqx * qy;
-                    m11 += wqy * qy;
-                    mb[0][0] += rx * wqx;
-                    mb[0][1] += rx * wqy;
-                    mb[1][0] += ry * wqx;
-                    mb[1][1] += ry * wqy;
                 }
                 // Artificial viscosity where the pair approaches: v_ij · x_ij < 0. Without a
                 // branch: a receding pair has μ = 0 and so Π = 0 exactly.
@@ -1190,14 +1202,6 @@ impl Solid {
             out.dv = acc + p.f_ext[i] / p.mass[i];
             if loaded {
                 out.dv += load;
-            }
-            if use_hg {
-                out.hg = Vector2::new(hs(hgx), hs(hgy)) * (hg_scale / rho_i);
-                out.dv += out.hg;
-                let fit = fitted_gradient([m00, m01, m11].map(hs), mb.map(|r| r.map(hs)));
-                let f = fit.unwrap_or_else(|| hg_refs[i].f());
-                let step = |r: usize, c: usize| f[r][c] + dt * (la[r][0] * f[0][c] + la[r][1] * f[1][c]);
-                out.f_next = [[step(0, 0), step(0, 1)], [step(1, 0), step(1, 1)]];
             }
             out.av_power = power * p.mass[i];
             out.as_power = as_power * p.mass[i];
@@ -1519,6 +1523,14 @@ mod tests {
     /// approaching and receding pairs all occur.
     #[test]
     fn pair_pass_has_the_bits_of_the_pair_by_pair_sums_in_four_parts() {
+        // Without the hourglass stiffness (the rows formed and dropped) and with it (the
+        // rows stored for its own pass).
+        for hourglass in [0.0, HOURGLASS] {
+            pair_pass_bits(hourglass);
+        }
+    }
+
+    fn pair_pass_bits(hourglass: f64) {
         let mat = swarf_material::presets::ti6al4v();
         let dx = 7.5e-6;
         let (nx, ny) = (15, 12);
@@ -1528,8 +1540,7 @@ mod tests {
             let (sx, sy) = (p.x[i].x / (nx as f64 * dx), p.x[i].y / (ny as f64 * dx));
             p.v[i] = Vector2::new(3.0 * sy - 1.5, 0.7 - 2.0 * sx);
         }
-        let params =
-            SolidParams { artificial_stress: ARTIFICIAL_STRESS, hourglass: HOURGLASS, ..SolidParams::standard(dx) };
+        let params = SolidParams { artificial_stress: ARTIFICIAL_STRESS, hourglass, ..SolidParams::standard(dx) };
         let mut s = Solid::new(p, mat, params);
         for _ in 0..29 {
             s.step().expect("a stable step");
@@ -1542,7 +1553,7 @@ mod tests {
         // in the pass); the reference takes its pairs from a fresh search at the same
         // half-step positions.
         s.step().expect("a stable step");
-        assert!(!s.nl_fresh, "the last pass did not store its rows");
+        assert_eq!(s.nl_fresh, hourglass > 0.0, "the last pass stored its rows only for the hourglass pass");
         let mut nl = NeighbourList::new();
         NeighbourSearch::new(s.kernel.support_radius(), 0.0).update(&s.xh, &s.kernel, Par::Seq, &mut nl);
         // The inputs of the last pair pass are still in place: recompute it.
@@ -1568,8 +1579,9 @@ mod tests {
             let (mut acc, mut power, mut as_power) = ([Vector2::zeros(); 4], [0.0; 4], [0.0; 4]);
             // XSPH's Σ_j (v_j − v_i) m_j/ρ̄_ij W_ij and L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij.
             let (mut xsph, mut lg) = ([Vector2::zeros(); 4], [nalgebra::Matrix2::zeros(); 4]);
-            // The hourglass sum Σ_j V_j W_ij δ_ij |x_ij| x_ij / (|x_ij|² |X_ij|²).
-            let mut hg = [Vector2::zeros(); 4];
+            // The hourglass sum Σ_j V_j W_ij δ_ij |x_ij| x_ij / (|x_ij|² |X_ij|²), in row
+            // order (a pass of its own).
+            let mut hg = Vector2::zeros();
             for (n, pr) in nl.neighbours(i).iter().enumerate() {
                 let n = n % 4;
                 let j = pr.j();
@@ -1601,10 +1613,9 @@ mod tests {
                 power[n] += 0.5 * mj * pi * vij.dot(&gw);
                 let q = reference(j) - reference(i);
                 let fq = fbar(i, j);
-                let (px, py) = (fq[(0, 0)] * q.x + fq[(0, 1)] * q.y, fq[(1, 0)] * q.x + fq[(1, 1)] * q.y);
-                let dr = (px - rji.x) * rji.x + (py - rji.y) * rji.y;
-                let c = dr * pr.w * vol[j] / (rji.norm_squared() * (q.x * q.x + q.y * q.y));
-                hg[n] += Vector2::new(c * rji.x, c * rji.y);
+                let pred = Vector2::new(fq[(0, 0)] * q.x + fq[(0, 1)] * q.y, fq[(1, 0)] * q.x + fq[(1, 1)] * q.y);
+                let dr = (pred.x - rji.x) * rji.x + (pred.y - rji.y) * rji.y;
+                hg += rji * (dr * (pr.w * vol[j]) / (rji.norm_squared() * q.norm_squared()));
                 viscous_pairs += usize::from(pi != 0.0);
                 stressed_pairs += usize::from(r.iter().any(|&c| c != 0.0));
             }
@@ -1614,7 +1625,7 @@ mod tests {
                 (as_power[0] + as_power[1]) + (as_power[2] + as_power[3]),
             );
             let (xsph, l) = ((xsph[0] + xsph[1]) + (xsph[2] + xsph[3]), (lg[0] + lg[1]) + (lg[2] + lg[3]));
-            let hg = ((hg[0] + hg[1]) + (hg[2] + hg[3])) * (hg_scale / rho_i);
+            let hg = hg * (hg_scale / rho_i);
             hourglass_max = hourglass_max.max(hg.norm() / acc.norm());
             let dv = acc + p.f_ext[i] / p.mass[i] + hg;
             let m = &s.rates[i];
@@ -1631,7 +1642,12 @@ mod tests {
             assert_eq!(m.av_power.to_bits(), (power * p.mass[i]).to_bits(), "viscous power of particle {i}");
             assert_eq!(m.as_power.to_bits(), (as_power * p.mass[i]).to_bits(), "stress power of particle {i}");
         }
-        assert!(hourglass_max > 1e-6, "the hourglass force acts: at most {hourglass_max:e} of the stress divergence");
+        if hourglass > 0.0 {
+            assert!(
+                hourglass_max > 1e-6,
+                "the hourglass force acts: at most {hourglass_max:e} of the stress divergence"
+            );
+        }
         assert_eq!(prm.artificial_stress_exponent, 4, "the reference above uses n = 4");
         let pairs = nl.num_pairs();
         assert!(viscous_pairs > pairs / 10 && viscous_pairs < pairs, "{viscous_pairs} of {pairs} pairs approach");
@@ -1667,6 +1683,7 @@ mod tests {
                 (h.rows[0][2], h.rows[0][3], h.rows[1][0], h.rows[1][1]) = (a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]);
             }
             s.pair_pass(true);
+            s.hourglass_pass();
             s
         };
         let s = block(None);
