@@ -5,8 +5,8 @@
 //! operators, particle-steps per second for the solver step.
 //!
 //! Thin drivers over cargo: the verification suites live in the `swarf-tests` crate (so
-//! every check also runs under `cargo test`), the benchmarks are criterion benches in the
-//! crates they measure.
+//! every check also runs under `cargo test`), the benchmarks in the `swarf-bench` crate
+//! (`benches/`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -59,6 +59,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("swarf-solid", 3),
     ("swarf", 4),
     ("swarf-tests", 5),
+    ("swarf-bench", 5),
     ("xtask", 5),
 ];
 
@@ -120,7 +121,7 @@ fn verify(root: &Path, rest: &[String]) -> ExitCode {
 fn bench(root: &Path, rest: &[String]) -> ExitCode {
     let quick = rest.iter().any(|a| a == "--quick");
     let mut cmd = cargo();
-    cmd.current_dir(root).args(["bench", "--benches", "-p", "swarf-kernel", "-p", "swarf-ops", "-p", "swarf", "--"]);
+    cmd.current_dir(root).args(["bench", "-p", "swarf-bench", "--"]);
     if quick {
         cmd.args(["--warm-up-time", "1", "--measurement-time", "2", "--sample-size", "10"]);
         // The cutting benchmark (not criterion) reads this.
@@ -132,7 +133,7 @@ fn bench(root: &Path, rest: &[String]) -> ExitCode {
         return code;
     }
     let mut report = collect_criterion(&root.join("target/criterion"));
-    // The cutting cases, written by crates/swarf/benches/cutting.rs.
+    // The cutting cases, written by benches/benches/cutting.rs.
     match std::fs::read_to_string(&cutting).ok().and_then(|t| serde_json::from_str::<Value>(&t).ok()) {
         Some(Value::Object(c)) => {
             if let (Some(Value::Object(src)), Some(dst)) = (c.get("cases"), report["cases"].as_object_mut()) {

@@ -512,6 +512,10 @@ impl HourglassRef {
     fn at(x: Vector2<f64>) -> Self {
         Self { rows: [[x.x, x.y, 1.0, 0.0], [0.0, 1.0, 0.0, 0.0]] }
     }
+    /// X \[m\].
+    fn x(&self) -> Vector2<f64> {
+        Vector2::new(self.rows[0][0], self.rows[0][1])
+    }
     /// F.
     fn f(&self) -> [[f64; 2]; 2] {
         let [[_, _, f00, f01], [f10, f11, _, _]] = self.rows;
@@ -1024,14 +1028,14 @@ impl Solid {
         let par = self.params.par;
         self.rates.par_iter_mut().enumerate().with_min_len(par.min_len(256)).with_max_len(TASK_LEN).for_each(
             |(i, out)| {
-                let (xi, fi) = (Vector2::new(refs[i].rows[0][0], refs[i].rows[0][1]), refs[i].f());
+                let (xi, fi) = (refs[i].x(), refs[i].f());
                 let (mut sum, mut a, mut b) = (Vector2::zeros(), [0.0; 3], [[0.0; 2]; 2]);
                 for pr in nl.neighbours(i) {
                     let j = pr.j();
                     let fj = refs[j].f();
                     // X_ij = X_j − X_i, its image under F̄ = ½ (F_i + F_j), and δ_ij |x_ij| =
                     // (F̄ X_ij − x_ij) · x_ij: then δ_ij e_ij = δ_ij |x_ij| x_ij / |x_ij|².
-                    let q = Vector2::new(refs[j].rows[0][0], refs[j].rows[0][1]) - xi;
+                    let q = refs[j].x() - xi;
                     let f = |r: usize, c: usize| 0.5 * (fi[r][c] + fj[r][c]);
                     let pred = Vector2::new(f(0, 0) * q.x + f(0, 1) * q.y, f(1, 0) * q.x + f(1, 1) * q.y);
                     let x = xh[j] - xh[i];
@@ -1565,11 +1569,10 @@ mod tests {
         let (mut viscous_pairs, mut stressed_pairs) = (0, 0);
         let hg_scale = -0.5 * prm.hourglass * s.material.elastic.young;
         let fbar = |i: usize, j: usize| {
-            let ([_, _, a, b], [c, d, _, _]) = (hg_before[i].rows[0], hg_before[i].rows[1]);
-            let ([_, _, e, f], [g, h, _, _]) = (hg_before[j].rows[0], hg_before[j].rows[1]);
-            nalgebra::Matrix2::new(0.5 * (a + e), 0.5 * (b + f), 0.5 * (c + g), 0.5 * (d + h))
+            let (a, b) = (hg_before[i].f(), hg_before[j].f());
+            nalgebra::Matrix2::from_fn(|r, c| 0.5 * (a[r][c] + b[r][c]))
         };
-        let reference = |i: usize| Vector2::new(hg_before[i].rows[0][0], hg_before[i].rows[0][1]);
+        let reference = |i: usize| hg_before[i].x();
         let mut hourglass_max = 0.0f64;
         for i in 0..p.len() {
             let ki = &kin[i];

@@ -191,7 +191,7 @@ fn main() {
             println!("  {k:<44} {}", v.as_f64().map_or(v.to_string(), |x| format!("{x:.4e}")));
         }
     }
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/bench");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/bench");
     let path = dir.join("cutting.json");
     std::fs::create_dir_all(&dir)
         .and_then(|()| std::fs::write(&path, serde_json::to_string_pretty(&report).expect("json")))

@@ -1,0 +1,2 @@
+//! The benchmarks of swarf are the targets in `benches/benches/` (`cargo xtask bench`); this
+//! library is empty.
