@@ -53,15 +53,27 @@ pub const SUITES: &[Suite] = &[
     ("contact_sliding", contact::contact_sliding),
 ];
 
-/// Runs the suites whose names contain `filter` (all with `None`).
+/// Runs the suites whose names contain `filter` (all with `None`), as many at a time as
+/// rayon has threads, each into a report of its own; the reports are merged in the order
+/// of [`SUITES`], so the result does not depend on which suite finished first. A suite's
+/// time is its own wall time, with the others running beside it.
 pub fn run(opts: &Options, filter: Option<&str>) -> Report {
-    let mut report = Report::default();
-    for (name, suite) in SUITES {
-        if filter.is_none_or(|f| name.contains(f)) {
+    use rayon::prelude::*;
+    let chosen: Vec<&Suite> = SUITES.iter().filter(|(name, _)| filter.is_none_or(|f| name.contains(f))).collect();
+    let parts: Vec<Report> = chosen
+        .par_iter()
+        .with_max_len(1)
+        .map(|(name, suite)| {
+            let mut part = Report::default();
             let t = std::time::Instant::now();
-            suite(opts, &mut report);
-            report.timing(name, t.elapsed().as_secs_f64());
-        }
+            suite(opts, &mut part);
+            part.timing(name, t.elapsed().as_secs_f64());
+            part
+        })
+        .collect();
+    let mut report = Report::default();
+    for part in parts {
+        report.merge(part);
     }
     report
 }

@@ -75,6 +75,14 @@ impl Report {
     pub fn timing(&mut self, suite: &str, seconds: f64) {
         self.seconds.insert(suite.into(), seconds);
     }
+    /// Adds another report's metrics, checks (after this one's) and times.
+    pub fn merge(&mut self, other: Self) {
+        for (case, metrics) in other.cases {
+            self.cases.entry(case).or_default().extend(metrics);
+        }
+        self.checks.extend(other.checks);
+        self.seconds.extend(other.seconds);
+    }
     /// The checks that failed.
     pub fn failures(&self) -> impl Iterator<Item = &Check> {
         self.checks.iter().filter(|c| !c.pass)
