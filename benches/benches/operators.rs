@@ -2,24 +2,17 @@
 //! pair interactions per second.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use swarf_kernel::lattice::{lattice, perturb};
-use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, Vector};
-use swarf_ops::{FmfsCorrection, Renormalisation, brookshaw_laplacian, corrected_gradient, fmfs_laplacian};
+use swarf_kernel::{Par, Vector};
+use swarf_ops::{brookshaw_laplacian, corrected_gradient, fmfs_laplacian};
+use swarf_tests::cloud::Cloud;
 
 fn bench(c: &mut Criterion) {
     let n = 316;
     let dx = 1.0e-5;
     let mut x = lattice([n, n], dx, Vector::<2>::zeros());
     perturb(&mut x, 0.1 * dx, 1);
-    let vol = vec![dx * dx; x.len()];
+    let Cloud { x, vol, nl, mut rl, mut fm, .. } = Cloud::new(x, dx);
     let phi: Vec<f64> = x.iter().map(|p| (p.x / dx).sin() + p.y / dx).collect();
-    let kernel = CubicSpline::<2>::new(1.5 * dx);
-    let mut search = NeighbourSearch::new(kernel.support_radius(), 0.0);
-    let mut nl = NeighbourList::new();
-    search.update(&x, &kernel, Par::Rayon, &mut nl);
-    let mut rl = Renormalisation::new();
-    rl.compute(&vol, &nl, Par::Rayon);
-    let mut fm = FmfsCorrection::new();
-    fm.compute(&vol, &nl, &rl, Par::Rayon);
     let mut grad = vec![Vector::<2>::zeros(); x.len()];
     let mut lap = vec![0.0; x.len()];
 

@@ -59,7 +59,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("swarf-solid", 3),
     ("swarf", 4),
     ("swarf-tests", 5),
-    ("swarf-bench", 5),
+    ("swarf-bench", 6),
     ("xtask", 5),
 ];
 
