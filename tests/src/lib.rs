@@ -77,3 +77,26 @@ pub fn run(opts: &Options, filter: Option<&str>) -> Report {
     }
     report
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Suites run side by side give the report of the same suites run one after another
+    /// into one report: the same metrics, and the checks in the order of `SUITES`.
+    #[test]
+    fn suites_side_by_side_give_the_sequential_report() {
+        let opts = Options { quick: true, plot_dir: None };
+        let filter = "laplacian_quadratic";
+        let parallel = run(&opts, Some(filter));
+        let mut sequential = Report::default();
+        for (name, suite) in SUITES.iter().filter(|(name, _)| name.contains(filter)) {
+            suite(&opts, &mut sequential);
+            sequential.timing(name, 0.0);
+        }
+        assert_eq!(parallel.seconds.len(), 2);
+        assert!(!parallel.checks.is_empty());
+        assert_eq!(parallel.to_json(), sequential.to_json());
+        assert_eq!(format!("{:?}", parallel.checks), format!("{:?}", sequential.checks));
+    }
+}
