@@ -7,7 +7,6 @@ use swarf_kernel::Par;
 use swarf_kernel::lattice::SplitMix64;
 use swarf_material::Deviator;
 use swarf_material::presets;
-use swarf_tests::{Options, Report};
 
 /// A 30 × 20 block of Ti6Al4V on a jittered lattice with random velocities and stresses.
 fn block(seed: u64) -> (Particles, f64) {
@@ -114,13 +113,8 @@ fn watchdog_stops_an_unstable_run_with_step_and_particle() {
 
 #[test]
 fn fast_solid_suites_pass() {
-    let opts = Options { quick: true, plot_dir: None };
-    let mut r = Report::default();
-    swarf_tests::solid::jaumann_simple_shear(&opts, &mut r);
-    swarf_tests::solid::jc_adiabatic_material_point(&opts, &mut r);
-    swarf_tests::solid::elastic_wave_2d(&opts, &mut r);
-    let failed: Vec<_> = r.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
-    assert!(failed.is_empty(), "{failed:?}");
+    use swarf_tests::solid::{elastic_wave_2d, jaumann_simple_shear, jc_adiabatic_material_point};
+    let r = crate::quick_suites_pass(&[jaumann_simple_shear, jc_adiabatic_material_point, elastic_wave_2d]);
     for m in ["s12_over_g_at_gamma_0_5", "s11_over_g_at_gamma_0_5", "s12_over_g_at_gamma_1"] {
         assert!(r.value("jaumann_simple_shear", m).is_finite());
     }

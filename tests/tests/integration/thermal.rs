@@ -2,7 +2,6 @@
 
 use swarf_kernel::lattice::{SplitMix64, lattice};
 use swarf_kernel::{CubicSpline, Kernel, NeighbourList, NeighbourSearch, Par, Vector};
-use swarf_tests::{Options, Report};
 use swarf_thermal::{Conduction, HeatSolver, ThermalModel, thermal_step_limit};
 
 type V2 = Vector<2>;
@@ -173,13 +172,12 @@ fn the_thermal_step_limit_is_a_stability_limit() {
 
 #[test]
 fn fast_thermal_suites_pass() {
-    let opts = Options { quick: true, plot_dir: None };
-    let mut r = Report::default();
-    swarf_tests::thermal::heat_free_surface_insulated(&opts, &mut r);
-    swarf_tests::thermal::radiation_lumped(&opts, &mut r);
-    swarf_tests::operators::surface_detection(&opts, &mut r);
-    let failed: Vec<_> = r.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
-    assert!(failed.is_empty(), "{failed:?}");
+    use swarf_tests::thermal::{heat_free_surface_insulated, radiation_lumped};
+    crate::quick_suites_pass(&[
+        heat_free_surface_insulated,
+        radiation_lumped,
+        swarf_tests::operators::surface_detection,
+    ]);
 }
 
 #[test]

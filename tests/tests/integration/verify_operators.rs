@@ -1,18 +1,16 @@
 //! The operator verification suites, run as tests: every check of `cargo xtask verify`
 //! holds, and every metric the operator issue names is reported.
 
-use swarf_tests::{Options, Report, operators};
+use swarf_tests::operators;
 
 #[test]
 fn operator_suites_pass_and_report_every_metric() {
-    let opts = Options { quick: true, plot_dir: None };
-    let mut report = Report::default();
-    operators::laplacian_quadratic_2d(&opts, &mut report);
-    operators::laplacian_quadratic_3d(&opts, &mut report);
-    operators::gradient_linear_2d(&opts, &mut report);
-    operators::laplacian_convergence_2d(&opts, &mut report);
-    let failed: Vec<_> = report.failures().map(|c| format!("{}.{} {}", c.case, c.metric, c.bound)).collect();
-    assert!(failed.is_empty(), "failed checks: {failed:?}");
+    let report = crate::quick_suites_pass(&[
+        operators::laplacian_quadratic_2d,
+        operators::laplacian_quadratic_3d,
+        operators::gradient_linear_2d,
+        operators::laplacian_convergence_2d,
+    ]);
     let required: &[(&str, &[&str])] = &[
         (
             "laplacian_quadratic_2d",
