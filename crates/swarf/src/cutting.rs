@@ -294,6 +294,9 @@ pub enum RunError {
     /// The checkpoint of a run to resume cannot be used.
     #[error("{0}")]
     Checkpoint(crate::checkpoint::CheckpointError),
+    /// Another process runs in the folder (it holds the folder's lock).
+    #[error("{} is in use by another swarf run or resume (it holds {}); wait for it to end, or stop it", .0.display(), .0.join(FolderLock::FILE).display())]
+    Busy(PathBuf),
     /// Asked to stop ([`RunOptions::interrupt`]): the checkpoint of this point is written.
     #[error("interrupted at step {step}, t = {time:.6e} s; its checkpoint is written")]
     Interrupted {
@@ -663,6 +666,7 @@ pub fn run_with(
     progress: impl FnMut(&Solid, f64) + Send,
 ) -> Result<Summary, RunError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
+    let _lock = FolderLock::take(out)?;
     let case_path = out.join("case.toml");
     let text = case.to_toml();
     write_atomic(&case_path, text.as_bytes()).map_err(io(&case_path))?;
@@ -693,6 +697,7 @@ pub fn resume(
     let case_path = out.join("case.toml");
     let text = std::fs::read_to_string(&case_path).map_err(io(&case_path))?;
     let case = Case::parse(&case_path.display().to_string(), &text, &[]).map_err(RunError::Case)?;
+    let _lock = FolderLock::take(out)?;
     let ck_path = checkpoint_path(out);
     let bytes = std::fs::read(&ck_path).map_err(io(&ck_path))?;
     let file = ck_path.display().to_string();
@@ -717,6 +722,28 @@ pub fn resume(
     let series = VtuSeries::resume(out, "cut", frames);
     let summary = drive(&case, &text, out, opts, solid, contact, driver, series, logs, progress)?;
     Ok((case, summary))
+}
+
+/// A run folder held by one process: an exclusive advisory lock (flock) on its
+/// [`FolderLock::FILE`], taken before a run or a resume writes there and let go when the
+/// process ends, killed or not. A second `swarf run` or `swarf resume` on the same folder
+/// is refused instead of writing into it alongside the first.
+struct FolderLock(#[allow(dead_code)] std::fs::File);
+
+impl FolderLock {
+    /// The lock file in the run folder (empty; it stays after the run).
+    const FILE: &str = "run.lock";
+
+    fn take(dir: &Path) -> Result<Self, RunError> {
+        let path = dir.join(Self::FILE);
+        let file =
+            std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).map_err(io(&path))?;
+        match rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive) {
+            Ok(()) => Ok(Self(file)),
+            Err(rustix::io::Errno::WOULDBLOCK) => Err(RunError::Busy(dir.to_path_buf())),
+            Err(e) => Err(RunError::Io { path, source: e.into() }),
+        }
+    }
 }
 
 /// Bins of the rake-face profile: Δx wide, over the rake face.

@@ -234,3 +234,44 @@ fn sigterm_writes_a_checkpoint_stops_with_exit_4_and_the_resumed_run_is_unchange
     assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
+
+/// A second `swarf run` or `swarf resume` on the folder of a run in progress is refused
+/// (the folder's lock is held) and leaves the run's files alone; once the first run is
+/// killed, its lock is gone and the folder resumes.
+#[test]
+fn a_folder_in_use_is_refused_to_a_second_run_or_resume() {
+    let exe = swarf_binary();
+    let d = fresh("busy");
+    let mut child = Command::new(&exe)
+        .arg("run")
+        .args(SMALL)
+        .arg("--out")
+        .arg(&d)
+        .args(["--checkpoint-every", "0.05"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the binary starts");
+    let start = Instant::now();
+    while !d.join("checkpoint.bin").exists() {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it could be disturbed");
+        assert!(start.elapsed() < Duration::from_secs(600), "no checkpoint after 10 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let resume = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
+    let again = run(&exe, &d, &[]);
+    let first_still_runs = child.try_wait().unwrap().is_none();
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(first_still_runs, "the first run ended during the test; make the cut longer");
+    for (what, out) in [("resume", &resume), ("run", &again)] {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{what}: {err}");
+        assert!(err.contains("is in use by another swarf run") && err.contains("run.lock"), "{what}: {err}");
+    }
+    // The killed run's lock went with it: the folder resumes to the end.
+    let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(d.join("summary.json").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
