@@ -21,6 +21,28 @@ fn run(exe: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     Command::new(exe).arg("run").args(SMALL).arg("--out").arg(out).args(extra).output().expect("the binary runs")
 }
 
+/// The small cut started in `out`, checkpointing every 0.05 s, returned once it has
+/// written its first checkpoint (and is still running).
+fn running_with_a_checkpoint(exe: &Path, out: &Path) -> std::process::Child {
+    let mut child = Command::new(exe)
+        .arg("run")
+        .args(SMALL)
+        .arg("--out")
+        .arg(out)
+        .args(["--checkpoint-every", "0.05"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the binary starts");
+    let start = Instant::now();
+    while !out.join("checkpoint.bin").exists() {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it wrote a checkpoint");
+        assert!(start.elapsed() < Duration::from_secs(600), "no checkpoint after 10 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
 fn summary_without_timings(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")).unwrap();
@@ -152,23 +174,8 @@ fn a_checkpoint_with_any_byte_changed_is_refused() {
     let exe = swarf_binary();
     let d = fresh("flipped");
     // A run that leaves its checkpoint: killed as soon as one exists.
-    let mut child = Command::new(&exe)
-        .arg("run")
-        .args(SMALL)
-        .arg("--out")
-        .arg(&d)
-        .args(["--checkpoint-every", "0.05"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("the binary starts");
+    let mut child = running_with_a_checkpoint(&exe, &d);
     let ck = d.join("checkpoint.bin");
-    let start = Instant::now();
-    while !ck.exists() {
-        assert!(child.try_wait().unwrap().is_none(), "the run ended before it wrote a checkpoint");
-        assert!(start.elapsed() < Duration::from_secs(600), "no checkpoint after 10 minutes");
-        std::thread::sleep(Duration::from_millis(20));
-    }
     std::thread::sleep(Duration::from_millis(50));
     child.kill().expect("SIGKILL");
     let _ = child.wait();
@@ -242,22 +249,7 @@ fn sigterm_writes_a_checkpoint_stops_with_exit_4_and_the_resumed_run_is_unchange
 fn a_folder_in_use_is_refused_to_a_second_run_or_resume() {
     let exe = swarf_binary();
     let d = fresh("busy");
-    let mut child = Command::new(&exe)
-        .arg("run")
-        .args(SMALL)
-        .arg("--out")
-        .arg(&d)
-        .args(["--checkpoint-every", "0.05"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("the binary starts");
-    let start = Instant::now();
-    while !d.join("checkpoint.bin").exists() {
-        assert!(child.try_wait().unwrap().is_none(), "the run ended before it could be disturbed");
-        assert!(start.elapsed() < Duration::from_secs(600), "no checkpoint after 10 minutes");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let mut child = running_with_a_checkpoint(&exe, &d);
     let resume = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
     let again = run(&exe, &d, &[]);
     let first_still_runs = child.try_wait().unwrap().is_none();
