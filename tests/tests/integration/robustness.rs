@@ -43,6 +43,15 @@ fn running_with_a_checkpoint(exe: &Path, out: &Path) -> std::process::Child {
     child
 }
 
+/// The runs in `a` and `b` wrote the same forces.csv, rake.csv and chip.csv, to the byte,
+/// and the same summary.json but for its timings.
+fn assert_same_results(a: &Path, b: &Path) {
+    for file in ["forces.csv", "rake.csv", "chip.csv"] {
+        assert_eq!(std::fs::read(a.join(file)).unwrap(), std::fs::read(b.join(file)).unwrap(), "{file}");
+    }
+    assert_eq!(summary_without_timings(a), summary_without_timings(b));
+}
+
 fn summary_without_timings(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")).unwrap();
@@ -102,16 +111,13 @@ fn killed_and_resumed_equals_uninterrupted() {
 
     let out = Command::new(&exe).arg("resume").arg(&b).output().expect("resume runs");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
-    assert_eq!(std::fs::read(a.join("rake.csv")).unwrap(), std::fs::read(b.join("rake.csv")).unwrap());
-    assert_eq!(std::fs::read(a.join("chip.csv")).unwrap(), std::fs::read(b.join("chip.csv")).unwrap());
+    assert_same_results(&a, &b);
     let (fa, fb) = (frames(&a), frames(&b));
     assert_eq!(fa.len(), fb.len());
     for (x, y) in fa.iter().zip(&fb) {
         assert!(std::fs::read(x).unwrap() == std::fs::read(y).unwrap(), "{} differs", y.display());
     }
     assert_eq!(std::fs::read(a.join("cut.pvd")).unwrap(), std::fs::read(b.join("cut.pvd")).unwrap());
-    assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
     assert!(!b.join("checkpoint.bin").exists(), "a finished run leaves no checkpoint");
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
@@ -163,9 +169,7 @@ fn one_and_two_threads_write_the_same_forces() {
         let out = run(&exe, d, &["--threads", n, "--checkpoint-every", "0"]);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }
-    assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
-    assert_eq!(std::fs::read(a.join("chip.csv")).unwrap(), std::fs::read(b.join("chip.csv")).unwrap());
-    assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
+    assert_same_results(&a, &b);
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
 
@@ -236,9 +240,7 @@ fn sigterm_writes_a_checkpoint_stops_with_exit_4_and_the_resumed_run_is_unchange
     assert!(b.join("checkpoint.bin").exists() && !b.join("summary.json").exists());
     let out = Command::new(&exe).arg("resume").arg(&b).output().expect("resume runs");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(std::fs::read(a.join("forces.csv")).unwrap(), std::fs::read(b.join("forces.csv")).unwrap());
-    assert_eq!(std::fs::read(a.join("chip.csv")).unwrap(), std::fs::read(b.join("chip.csv")).unwrap());
-    assert_eq!(summary_without_timings(&a), summary_without_timings(&b));
+    assert_same_results(&a, &b);
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
 
