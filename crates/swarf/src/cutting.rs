@@ -728,7 +728,10 @@ pub fn resume(
 /// [`FolderLock::FILE`], taken before a run or a resume writes there and let go when the
 /// process ends, killed or not. A second `swarf run` or `swarf resume` on the same folder
 /// is refused instead of writing into it alongside the first.
-struct FolderLock(#[allow(dead_code)] std::fs::File);
+struct FolderLock {
+    /// The open lock file: the lock lasts as long as it stays open.
+    _file: std::fs::File,
+}
 
 impl FolderLock {
     /// The lock file in the run folder (empty; it stays after the run).
@@ -739,7 +742,7 @@ impl FolderLock {
         let file =
             std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).map_err(io(&path))?;
         match rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive) {
-            Ok(()) => Ok(Self(file)),
+            Ok(()) => Ok(Self { _file: file }),
             Err(rustix::io::Errno::WOULDBLOCK) => Err(RunError::Busy(dir.to_path_buf())),
             Err(e) => Err(RunError::Io { path, source: e.into() }),
         }
