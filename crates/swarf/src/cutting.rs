@@ -285,6 +285,16 @@ pub enum RunError {
         /// Why.
         source: std::io::Error,
     },
+    /// A folder to resume lacks a file a resume needs (its case, its checkpoint).
+    #[error("cannot read {}: {source} (is {} the folder of a run that has not finished?)", .path.display(), .dir.display())]
+    NotResumable {
+        /// The folder.
+        dir: PathBuf,
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
     /// The solver stopped.
     #[error("{0}")]
     Solver(StepError, Box<Summary>),
@@ -295,7 +305,7 @@ pub enum RunError {
     #[error("{0}")]
     Checkpoint(crate::checkpoint::CheckpointError),
     /// Another process runs in the folder (it holds the folder's lock).
-    #[error("{} is in use by another swarf run or resume (it holds {}); wait for it to end, or stop it", .0.display(), .0.join(FolderLock::FILE).display())]
+    #[error("{} is in use by another swarf run or resume (it holds {}); wait for it to end, or stop it", .0.display(), .0.join(crate::lock::RUN).display())]
     Busy(PathBuf),
     /// Asked to stop ([`RunOptions::interrupt`]): the checkpoint of this point is written.
     #[error("interrupted at step {step}, t = {time:.6e} s; its checkpoint is written")]
@@ -666,7 +676,7 @@ pub fn run_with(
     progress: impl FnMut(&Solid, f64) + Send,
 ) -> Result<Summary, RunError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
-    let _lock = FolderLock::take(out)?;
+    let _lock = lock_run_folder(out)?;
     let case_path = out.join("case.toml");
     let text = case.to_toml();
     write_atomic(&case_path, text.as_bytes()).map_err(io(&case_path))?;
@@ -689,17 +699,19 @@ pub fn run_with(
 /// Continues the run in `out` from its checkpoint, appending to its outputs; the case is
 /// the `case.toml` the run wrote. The result is the same, bit for bit, as a run that was
 /// never interrupted.
-pub fn resume(
+/// `progress` is made from that case once it is read.
+pub fn resume<P: FnMut(&Solid, f64) + Send>(
     out: &Path,
     opts: &RunOptions,
-    progress: impl FnMut(&Solid, f64) + Send,
+    progress: impl FnOnce(&Case) -> P,
 ) -> Result<(Case, Summary), RunError> {
+    let read = |path: PathBuf| move |source| RunError::NotResumable { dir: out.to_path_buf(), path, source };
     let case_path = out.join("case.toml");
-    let text = std::fs::read_to_string(&case_path).map_err(io(&case_path))?;
+    let text = std::fs::read_to_string(&case_path).map_err(read(case_path.clone()))?;
     let case = Case::parse(&case_path.display().to_string(), &text, &[]).map_err(RunError::Case)?;
-    let _lock = FolderLock::take(out)?;
+    let _lock = lock_run_folder(out)?;
     let ck_path = checkpoint_path(out);
-    let bytes = std::fs::read(&ck_path).map_err(io(&ck_path))?;
+    let bytes = std::fs::read(&ck_path).map_err(read(ck_path.clone()))?;
     let file = ck_path.display().to_string();
     let mut r = crate::checkpoint::Reader::new(&file, &bytes).map_err(RunError::Checkpoint)?;
     let restored = (|| {
@@ -720,33 +732,16 @@ pub fn resume(
     let (driver, frames, solid, contact) = restored.map_err(RunError::Checkpoint)?;
     let logs = Logs::reopen(out, [driver.forces_bytes, driver.rake_bytes, driver.chip_bytes])?;
     let series = VtuSeries::resume(out, "cut", frames);
-    let summary = drive(&case, &text, out, opts, solid, contact, driver, series, logs, progress)?;
+    let summary = drive(&case, &text, out, opts, solid, contact, driver, series, logs, progress(&case))?;
     Ok((case, summary))
 }
 
-/// A run folder held by one process: an exclusive advisory lock (flock) on its
-/// [`FolderLock::FILE`], taken before a run or a resume writes there and let go when the
-/// process ends, killed or not. A second `swarf run` or `swarf resume` on the same folder
-/// is refused instead of writing into it alongside the first.
-struct FolderLock {
-    /// The open lock file: the lock lasts as long as it stays open.
-    _file: std::fs::File,
-}
-
-impl FolderLock {
-    /// The lock file in the run folder (empty; it stays after the run).
-    const FILE: &str = "run.lock";
-
-    fn take(dir: &Path) -> Result<Self, RunError> {
-        let path = dir.join(Self::FILE);
-        let file =
-            std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).map_err(io(&path))?;
-        match rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive) {
-            Ok(()) => Ok(Self { _file: file }),
-            Err(rustix::io::Errno::WOULDBLOCK) => Err(RunError::Busy(dir.to_path_buf())),
-            Err(e) => Err(RunError::Io { path, source: e.into() }),
-        }
-    }
+/// Holds the run folder `dir` for this process ([`crate::lock`]).
+fn lock_run_folder(dir: &Path) -> Result<crate::lock::FolderLock, RunError> {
+    crate::lock::FolderLock::take(dir, crate::lock::RUN).map_err(|e| match e {
+        crate::lock::LockError::Busy { dir, .. } => RunError::Busy(dir),
+        crate::lock::LockError::Io { file, source } => RunError::Io { path: file, source },
+    })
 }
 
 /// Bins of the rake-face profile: Δx wide, over the rake face.

@@ -3,12 +3,13 @@
 //! This crate is the cutting program on top of the solid of `swarf-solid`: case files
 //! ([`case`]), the tool and its contact ([`tool`]), the driver with its outputs and
 //! checkpoints ([`cutting`]), ParaView output ([`vtk`]), plots ([`plot`], [`run_plots`]),
-//! studies ([`study`]), parameter identification ([`fit`]), and the `swarf` command. The solid's modules are re-exported under their own names.
+//! studies ([`study`]), parameter identification ([`fit`]), folders held by one process ([`lock`]), and the `swarf` command. The solid's modules are re-exported under their own names.
 
 pub mod case;
 pub mod chip;
 pub mod cutting;
 pub mod fit;
+pub mod lock;
 pub mod plot;
 pub mod run_plots;
 pub mod study;

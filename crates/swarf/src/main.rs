@@ -267,6 +267,10 @@ fn sweep(a: SweepArgs) -> ExitCode {
         Err(e) if e.is_empty() => return ExitCode::from(2),
         Err(e) => return fail(e),
     };
+    let _lock = match hold(&a.out, swarf::lock::STUDY) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
     match swarf::study::read_study(&a.out) {
         Ok(old) if old != file => {
             let vary: Vec<String> = old.vary.iter().map(|(k, v)| format!("--vary {k}={}", v.join(","))).collect();
@@ -404,6 +408,19 @@ fn out_folder(out: &std::path::Path) -> Result<(), ExitCode> {
         return Err(ExitCode::from(2));
     }
     Ok(())
+}
+
+/// The folder `out` made if need be and held for this process by its lock file `name`
+/// ([`swarf::lock`]); a folder another process holds is refused, exit 1.
+fn hold(out: &std::path::Path, name: &str) -> Result<swarf::lock::FolderLock, ExitCode> {
+    if let Err(e) = std::fs::create_dir_all(out) {
+        eprintln!("error: cannot make {}: {e}", out.display());
+        return Err(ExitCode::from(1));
+    }
+    swarf::lock::FolderLock::take(out, name).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(1)
+    })
 }
 
 /// The columns asked for, or the default ones.
@@ -699,16 +716,9 @@ fn main() -> ExitCode {
             if let Err(code) = threads(control.threads) {
                 return code;
             }
-            let case_path = dir.join("case.toml");
-            let case = match Case::load(&case_path, &[]) {
-                Ok(c) => c,
-                Err(e) => {
-                    eprintln!("error: {e}\n(is {} the output directory of a run?)", dir.display());
-                    return ExitCode::from(2);
-                }
-            };
             let bar = progress_bar();
-            let result = swarf::cutting::resume(&dir, &opts, progress(&bar, &case, control.log_every)).map(|(_, s)| s);
+            let result =
+                swarf::cutting::resume(&dir, &opts, |case| progress(&bar, case, control.log_every)).map(|(_, s)| s);
             bar.finish_and_clear();
             report(result, &dir)
         }
@@ -750,7 +760,7 @@ fn progress_bar() -> ProgressBar {
 /// Progress: step, simulated time, cut length and the rate since this process started, on
 /// the bar; when stderr is not a terminal, a plain line every `log_every` seconds instead,
 /// with the fraction done, and the rate and time left over the last interval.
-fn progress<'a>(bar: &'a ProgressBar, case: &Case, log_every: f64) -> impl FnMut(&swarf::Solid, f64) + 'a {
+fn progress<'a>(bar: &'a ProgressBar, case: &Case, log_every: f64) -> impl FnMut(&swarf::Solid, f64) + use<'a> {
     let vc = case.tool.speed;
     let started = std::time::Instant::now();
     let mut first = None;
@@ -886,7 +896,7 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
             eprintln!("stopped: {e}; continue with `swarf resume {}`", out.display());
             ExitCode::from(4)
         }
-        Err(e @ (RunError::Case(_) | RunError::Checkpoint(_))) => {
+        Err(e @ (RunError::Case(_) | RunError::Checkpoint(_) | RunError::NotResumable { .. })) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
         }

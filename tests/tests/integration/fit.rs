@@ -178,3 +178,19 @@ fn bad_fit_input_exits_2_naming_the_problem() {
     assert!(!d.join("out").exists(), "bad input must not create the fit folder");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A fit folder another process holds (here the test, by the folder's lock file) is
+/// refused with exit 1 before anything is written there.
+#[test]
+fn a_fit_folder_in_use_is_refused_to_a_second_fit() {
+    let d = fresh("busy");
+    let m = measured(&d, "fc_mean_n_per_mm = { value = 150.0, sd = 3.0 }");
+    let out_dir = d.join("out");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let _held = swarf::lock::FolderLock::take(&out_dir, swarf::lock::FIT).unwrap();
+    let out = fit(&m, &out_dir, &["--budget", "3"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(text(&out).contains("is in use by another swarf process") && text(&out).contains("fit.lock"));
+    assert!(!out_dir.join("fit-plan.json").exists(), "the refused fit wrote its plan");
+    let _ = std::fs::remove_dir_all(&d);
+}

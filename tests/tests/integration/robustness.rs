@@ -130,8 +130,13 @@ fn resume_of_a_directory_without_checkpoint_is_a_clear_error() {
     let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("case.toml"));
-    // A checkpoint of garbage is refused, naming the file.
+    // A case and no checkpoint (a run that finished): refused, naming the checkpoint.
     std::fs::write(d.join("case.toml"), swarf::case::Case::builtin_default().to_toml()).unwrap();
+    let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot read") && err.contains("checkpoint.bin") && err.contains("not finished"), "{err}");
+    // A checkpoint of garbage is refused, naming the file.
     std::fs::write(d.join("checkpoint.bin"), b"not a checkpoint at all").unwrap();
     let out = Command::new(&exe).arg("resume").arg(&d).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);

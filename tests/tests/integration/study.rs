@@ -199,3 +199,18 @@ fn bad_study_input_exits_2_naming_the_problem() {
     }
     let _ = (std::fs::remove_dir_all(&d), std::fs::remove_file(&file));
 }
+
+/// A study folder another process holds (here the test, by the folder's lock file) is
+/// refused with exit 1 before anything is written there.
+#[test]
+fn a_study_folder_in_use_is_refused_to_a_second_sweep() {
+    let d = fresh("busy");
+    std::fs::create_dir_all(&d).unwrap();
+    let held = swarf::lock::FolderLock::take(&d, swarf::lock::STUDY).unwrap();
+    let out = sweep(&d, &[]).output().unwrap();
+    drop(held);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(text(&out).contains("is in use by another swarf process") && text(&out).contains("study.lock"));
+    assert!(!d.join("study.json").exists(), "the refused sweep wrote its study.json");
+    let _ = std::fs::remove_dir_all(&d);
+}

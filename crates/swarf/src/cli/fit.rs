@@ -111,6 +111,10 @@ fn execute(a: &FitArgs, conditions: &[Condition], free: &[Free], method: Method)
         eprintln!("error: {msg}");
         ExitCode::from(code)
     };
+    let _lock = match super::hold(&a.out, swarf::lock::FIT) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
     let plan = Plan {
         measured_file: a.measured.display().to_string(),
         measured: std::fs::read_to_string(&a.measured).unwrap_or_default(),
