@@ -337,7 +337,10 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     r.num(case, "books_contact_spring_j_per_m", coarse.contact_spring);
     r.below(case, "mechanical_residual_rel", coarse.residual_rel().abs(), 1e-3);
     r.num(case, "mechanical_residual_rel_half_dt", fine.residual_rel());
-    r.num(case, "mechanical_residual_ratio_dt_over_half_dt", coarse.residual_rel() / fine.residual_rel());
+    let ratio = coarse.residual_rel() / fine.residual_rel();
+    r.num(case, "mechanical_residual_ratio_dt_over_half_dt", ratio);
+    // The books close but for the time integration's error, of second order in Δt.
+    r.above(case, "mechanical_residual_order_in_dt", ratio.abs().log2(), 1.5);
     let hourglass = |p: &mut SolidParams, _: &mut ToolContact| (p.xsph, p.hourglass) = (0.0, HOURGLASS);
     let books = slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), 1, &hourglass, false, BLOCK).books;
     r.num(case, "mechanical_residual_rel_hourglass", books.residual_rel());

@@ -55,11 +55,14 @@ impl Deviator {
             xy: self.xy + k * rate.xy,
         }
     }
-    /// Elastic strain energy density S:S / (4G) [J m⁻³] for shear modulus `g` \[Pa\].
+    /// Elastic strain energy of the deviator per unit current volume, J S:S / (4G)
+    /// [J m⁻³], for shear modulus `g` \[Pa\] and volume ratio `j` = V/V0 = ρ0/ρ [–]:
+    /// the potential τ:τ / (4G) of the Kirchhoff deviator τ = J S per unit reference
+    /// volume (see [`Deviator::jaumann_rate`]).
     #[inline]
-    pub fn energy_density(&self, g: f64) -> f64 {
+    pub fn energy_density(&self, g: f64, j: f64) -> f64 {
         let n = self.norm();
-        n * n / (4.0 * g)
+        j * (n * n) / (4.0 * g)
     }
     /// True when every component is finite.
     #[inline]
@@ -67,20 +70,24 @@ impl Deviator {
         self.xx.is_finite() && self.yy.is_finite() && self.zz.is_finite() && self.xy.is_finite()
     }
 
-    /// The Jaumann (objective) rate of the deviator in plane strain [Pa s⁻¹]:
-    /// dS/dt = 2G (D − ⅓ tr D I) + Ω S − S Ω, with the velocity gradient
-    /// `l[a][b]` = ∂v_a/∂x_b [s⁻¹], D = sym L, Ω = skew L and D_zz = 0.
+    /// The rate of the Cauchy deviator S in plane strain [Pa s⁻¹] when the Kirchhoff
+    /// deviator τ = J S follows the Jaumann (objective) rate τ̊ = 2G D′:
+    /// dS/dt = (2G/J) D′ + Ω S − S Ω − (tr D) S, with the velocity gradient
+    /// `l[a][b]` = ∂v_a/∂x_b [s⁻¹], D = sym L, D′ = D − ⅓ tr D I, Ω = skew L, D_zz = 0 and
+    /// the volume ratio `j` = ρ0/ρ [–]. Then d(τ:τ/4G)/dt = τ:D′ exactly, so the stored
+    /// energy [`Deviator::energy_density`] changes by the stress power and nothing else.
     #[inline]
-    pub fn jaumann_rate(&self, l: [[f64; 2]; 2], g: f64) -> Deviator {
+    pub fn jaumann_rate(&self, l: [[f64; 2]; 2], g: f64, j: f64) -> Deviator {
         let tr = l[0][0] + l[1][1];
         let d_xy = 0.5 * (l[0][1] + l[1][0]);
         // Ω_xy = ½ (∂v_x/∂y − ∂v_y/∂x); the only rotation in the plane.
         let w = 0.5 * (l[0][1] - l[1][0]);
+        let g2 = 2.0 * g / j;
         Deviator {
-            xx: 2.0 * g * (l[0][0] - tr / 3.0) + 2.0 * w * self.xy,
-            yy: 2.0 * g * (l[1][1] - tr / 3.0) - 2.0 * w * self.xy,
-            zz: 2.0 * g * (-tr / 3.0),
-            xy: 2.0 * g * d_xy + w * (self.yy - self.xx),
+            xx: g2 * (l[0][0] - tr / 3.0) + 2.0 * w * self.xy - tr * self.xx,
+            yy: g2 * (l[1][1] - tr / 3.0) - 2.0 * w * self.xy - tr * self.yy,
+            zz: g2 * (-tr / 3.0) - tr * self.zz,
+            xy: g2 * d_xy + w * (self.yy - self.xx) - tr * self.xy,
         }
     }
 }
@@ -536,15 +543,37 @@ mod tests {
     fn jaumann_rate_is_traceless_and_objective_under_spin() {
         let s = Deviator { xx: 3.0, yy: -1.0, zz: -2.0, xy: 0.5 };
         // A rigid spin (L skew) only rotates S: the rate leaves ‖S‖ unchanged.
-        let spin = s.jaumann_rate([[0.0, 0.7], [-0.7, 0.0]], 10.0);
+        let spin = s.jaumann_rate([[0.0, 0.7], [-0.7, 0.0]], 10.0, 1.1);
         let d = 2.0 * (s.xx * spin.xx + s.yy * spin.yy + s.zz * spin.zz + 2.0 * s.xy * spin.xy);
         assert!(d.abs() < 1e-12);
         assert_eq!(spin.zz, 0.0);
-        // A volumetric rate produces no deviator; any rate keeps the trace at zero.
-        let r = Deviator::default().jaumann_rate([[1.0, 0.0], [0.0, 1.0]], 10.0);
+        // A volumetric rate (in-plane, so D′ ≠ 0 in plane strain) on S = 0 at J = 1:
+        // 2G D′ alone; any rate keeps the trace at zero.
+        let r = Deviator::default().jaumann_rate([[1.0, 0.0], [0.0, 1.0]], 10.0, 1.0);
         assert!((r.xx - 20.0 / 3.0).abs() < 1e-12 && (r.zz + 40.0 / 3.0).abs() < 1e-12);
-        let r = s.jaumann_rate([[0.3, -1.2], [0.4, -0.9]], 10.0);
+        let r = s.jaumann_rate([[0.3, -1.2], [0.4, -0.9]], 10.0, 0.97);
         assert!((r.xx + r.yy + r.zz).abs() < 1e-12);
+    }
+
+    /// A particle's stored energy V J S:S/4G (V = J V0) changes by exactly its
+    /// deviatoric stress power V S:D′, whatever L: the identity that closes the books.
+    /// Per unit current volume, d(V J S:S)/dt / V = J (2 tr D S:S + 2 S:Ṡ) with J̇ = J tr D.
+    #[test]
+    fn the_stored_energy_changes_by_the_stress_power() {
+        let (g, j) = (40e9, 0.98);
+        let s = Deviator { xx: 3e8, yy: -1e8, zz: -2e8, xy: 5e7 };
+        for l in [[[0.3, -1.2], [0.4, -0.9]], [[2.0, 0.5], [0.1, 1.5]], [[0.0, 1.0], [0.0, 0.0]]] {
+            let r = s.jaumann_rate(l, g, j);
+            let tr = l[0][0] + l[1][1];
+            let ss = s.xx * s.xx + s.yy * s.yy + s.zz * s.zz + 2.0 * s.xy * s.xy;
+            let s_rate = s.xx * r.xx + s.yy * r.yy + s.zz * r.zz + 2.0 * s.xy * r.xy;
+            let de = j * (2.0 * tr * ss + 2.0 * s_rate) / (4.0 * g);
+            let d_xy = 0.5 * (l[0][1] + l[1][0]);
+            let power = s.xx * l[0][0] + s.yy * l[1][1] + 2.0 * s.xy * d_xy;
+            assert!((de - power).abs() <= 1e-12 * power.abs().max(1.0), "L {l:?}: {de:e} against {power:e}");
+        }
+        // At J = 1 the energy is S:S/4G.
+        assert!((s.energy_density(g, 1.0) - (9e16 + 1e16 + 4e16 + 2.0 * 2.5e15) / (4.0 * g)).abs() < 1e-6);
     }
 
     #[test]

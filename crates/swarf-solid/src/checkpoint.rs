@@ -11,8 +11,10 @@ use swarf_material::Deviator;
 
 /// The first bytes of a checkpoint file.
 pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
-/// The format version written and accepted.
-pub const VERSION: u64 = 11;
+/// The format version written and accepted. It changes with the layout and with the
+/// scheme whose state it holds (12: the strain rate with weights m_j/ρ_i and the Kirchhoff
+/// stress rate), so that a run is never continued by equations other than its own.
+pub const VERSION: u64 = 12;
 
 /// A checkpoint that cannot be used.
 #[derive(Debug, thiserror::Error)]

@@ -47,17 +47,18 @@ impl MaterialPoint {
 
     /// One step of `dt` under the velocity gradient `l` (L_ab = ∂v_a/∂x_b) [s⁻¹]: the rates
     /// at the half step as the solid's pair pass forms them (Ṡ = the Jaumann rate of the
-    /// predicted deviator, ρ̇ = −ρ_½ tr L), then the solid's own constitutive step
+    /// predicted deviator at J = ρ0/ρ_½, ρ̇ = −ρ_½ tr L), then the solid's own constitutive step
     /// (`PointStep`: corrector, return, adiabatic heating), without a return if not
     /// `plastic`.
     pub fn step(&mut self, material: &Material, l: [[f64; 2]; 2], dt: f64, plastic: bool) -> Result<(), ReturnError> {
         let g = material.elastic.shear_modulus();
-        let ds = self.s.add_scaled(&self.ds_prev, 0.5 * dt).jaumann_rate(l, g);
         let rho_half = self.rho + self.drho_prev * (0.5 * dt);
+        let rho0 = material.elastic.density;
+        let ds = self.s.add_scaled(&self.ds_prev, 0.5 * dt).jaumann_rate(l, g, rho0 / rho_half);
         let drho = -rho_half * (l[0][0] + l[1][1]);
         let flow = &material.flow;
         let chi = material.taylor_quinney;
-        let update = PointStep { dt, plastic, g, flow, chi, heat_scale: chi / material.specific_heat };
+        let update = PointStep { dt, plastic, g, flow, chi, heat_scale: chi / material.specific_heat, rho0 };
         let (mut q, mut power) = (0.0, [0.0; 2]);
         let (s, eps, rate, temp) = (&mut self.s, &mut self.eps_p, &mut self.eps_dot, &mut self.temp);
         match update.apply(drho, &ds, None, &mut self.rho, s, eps, rate, temp, &mut q, &mut power, &mut self.cache) {

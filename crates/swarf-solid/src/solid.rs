@@ -561,6 +561,8 @@ pub(crate) struct PointStep<'a> {
     /// χ / c_p where the plastic work heats the particle in place (adiabatic), else 0
     /// \[K kg J⁻¹\].
     pub heat_scale: f64,
+    /// Reference density ρ0 \[kg m⁻³\] (the volume ratio J = ρ0/ρ of the stored energy).
+    pub rho0: f64,
 }
 
 impl PointStep<'_> {
@@ -602,9 +604,9 @@ impl PointStep<'_> {
         // Plastic work per unit volume and time, σ_y ε̇_p [W m⁻³].
         let w = r.flow_stress * r.eps_dot;
         *q = swarf_thermal::plastic_heat(self.chi, r.flow_stress, r.eps_dot);
-        // The energy the return took from the trial deviator S*: (S*:S* − S:S) / 4G, per
+        // The energy the return took from the trial deviator S*: J (S*:S* − S:S) / 4G, per
         // unit volume.
-        let removed = trial.energy_density(self.g) * (1.0 - r.scale * r.scale);
+        let removed = trial.energy_density(self.g, self.rho0 / *rho) * (1.0 - r.scale * r.scale);
         *power = [w / *rho, removed / (dt * *rho)];
         *temp += self.heat_scale * r.flow_stress * r.d_eps_p / *rho;
         Ok(Some(r.flow_stress))
@@ -1079,8 +1081,13 @@ impl Solid {
         let (vol, p, terms) = (&self.vol, &self.p, &self.terms);
         let half_dt = 0.5 * self.dt;
         let g = self.material.elastic.shear_modulus();
+        let rho0 = self.material.elastic.density;
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
+        // L's weights: m_j (L̃ = Σ_j (m_j/ρ_i) (v_j − v_i) ⊗ ∇W_ij, the adjoint of the
+        // momentum equation's stress term), or V_j where the Randles–Libersky matrix
+        // corrects it (which is formed with V_j).
+        let l_weight = if corrected { &self.vol[..] } else { &self.p.mass[..] };
         let h = prm.h();
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
@@ -1100,8 +1107,9 @@ impl Solid {
             // those lanes add zero.
             let ti = &terms[i];
             let (xi, vi, rho_i) = (ti.x(), ti.v(), ti.rho());
-            // L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij by entry (each product of the outer
-            // product added to its own sum, negated as for XSPH).
+            // L = Σ_j (v_j − v_i) ⊗ r_ji m_j F_ij / ρ_i by entry (each product of the outer
+            // product added to its own sum, negated as for XSPH; V_j for m_j/ρ_i where
+            // corrected).
             let mut lgv = [[f64x4::splat(0.0); 2]; 2];
             // The momentum equation (a_x, a_y, the viscous and the artificial-stress power),
             // and XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij (v_j − v_i is the negated v_ij,
@@ -1133,7 +1141,7 @@ impl Solid {
                     None => kernel.w_f_x4(r2.sqrt()),
                 };
                 let (gx, gy) = (rx * f, ry * f);
-                let vf = f64x4::new(jl.map(|j| vol[j])) * f;
+                let vf = f64x4::new(jl.map(|j| l_weight[j])) * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
                 let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((len - 4 * g) as f64));
                 let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
@@ -1185,13 +1193,15 @@ impl Solid {
             if corrected {
                 let row = row.expect("the corrected gradient is formed from the rows with their kernel values");
                 l *= rl_matrix(xh, vol, i, row.pairs(), DEFAULT_MIN_RCOND).m_inv_t.transpose();
+            } else {
+                l /= rho_i;
             }
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
             out.drho = -rho_i * (la[0][0] + la[1][1]);
             // The half-step deviator of the predictor, from the last step's rate (still in
             // `out`), before the new rate replaces it.
             let sh = p.s[i].add_scaled(&out.ds, half_dt);
-            out.ds = sh.jaumann_rate(la, g);
+            out.ds = sh.jaumann_rate(la, g, rho0 / rho_i);
 
             // A particle the contact pushes moves with its own velocity: the penalty force
             // then does the same work on its momentum as its spring stores (XSPH there
@@ -1240,7 +1250,7 @@ impl Solid {
         let chi = mat.taylor_quinney;
         let rates = self.thermal.as_ref().map(|th| th.work_rates());
         let bounds = Bounds::of(&self.params, mat.elastic.density);
-        let update = PointStep { dt, plastic, g, flow: &flow, chi, heat_scale };
+        let update = PointStep { dt, plastic, g, flow: &flow, chi, heat_scale, rho0: mat.elastic.density };
         let p = &mut self.p;
         let (x0, fl) = (&p.x0, &p.flags);
         (
@@ -1299,7 +1309,8 @@ impl Solid {
         let [kinetic, elastic] = fixed_sum(p.len(), self.params.par, |i| {
             [
                 0.5 * p.mass[i] * p.v[i].norm_squared(),
-                p.mass[i] / p.rho[i] * p.s[i].energy_density(g) + p.mass[i] * el.pressure_energy(p.rho[i]),
+                p.mass[i] / p.rho[i] * p.s[i].energy_density(g, el.density / p.rho[i])
+                    + p.mass[i] * el.pressure_energy(p.rho[i]),
             ]
         });
         Energies { kinetic, elastic, ..self.energy }
@@ -1580,7 +1591,7 @@ mod tests {
             // Pair n of the row goes into partial sum n mod 4; the four are added as
             // (s0 + s1) + (s2 + s3), the order of the pass's lanes.
             let (mut acc, mut power, mut as_power) = ([Vector2::zeros(); 4], [0.0; 4], [0.0; 4]);
-            // XSPH's Σ_j (v_j − v_i) m_j/ρ̄_ij W_ij and L = Σ_j (v_j − v_i) ⊗ r_ji V_j F_ij.
+            // XSPH's Σ_j (v_j − v_i) m_j/ρ̄_ij W_ij and L = Σ_j (v_j − v_i) ⊗ r_ji m_j F_ij / ρ_i.
             let (mut xsph, mut lg) = ([Vector2::zeros(); 4], [nalgebra::Matrix2::zeros(); 4]);
             // The hourglass sum Σ_j V_j W_ij δ_ij |x_ij| x_ij / (|x_ij|² |X_ij|²), in row
             // order (a pass of its own).
@@ -1611,7 +1622,7 @@ mod tests {
                 let mj = p.mass[j];
                 acc[n] += Vector2::new(t[0] * gw.x + t[2] * gw.y, t[2] * gw.x + t[1] * gw.y) * mj;
                 xsph[n] -= vij * (mj / rbar * pr.w);
-                let gv = rji * (vol[j] * pr.f);
+                let gv = rji * (p.mass[j] * pr.f);
                 lg[n] -= nalgebra::Matrix2::new(vij.x * gv.x, vij.x * gv.y, vij.y * gv.x, vij.y * gv.y);
                 power[n] += 0.5 * mj * pi * vij.dot(&gw);
                 let q = reference(j) - reference(i);
@@ -1627,7 +1638,7 @@ mod tests {
                 (power[0] + power[1]) + (power[2] + power[3]),
                 (as_power[0] + as_power[1]) + (as_power[2] + as_power[3]),
             );
-            let (xsph, l) = ((xsph[0] + xsph[1]) + (xsph[2] + xsph[3]), (lg[0] + lg[1]) + (lg[2] + lg[3]));
+            let (xsph, l) = ((xsph[0] + xsph[1]) + (xsph[2] + xsph[3]), ((lg[0] + lg[1]) + (lg[2] + lg[3])) / rho_i);
             let hg = hg * (hg_scale / rho_i);
             hourglass_max = hourglass_max.max(hg.norm() / acc.norm());
             let dv = acc + p.f_ext[i] / p.mass[i] + hg;
@@ -1638,7 +1649,8 @@ mod tests {
             let drho = -rho_i * (l[(0, 0)] + l[(1, 1)]);
             assert_eq!(m.drho.to_bits(), drho.to_bits(), "continuity of particle {i}");
             let la = [[l[(0, 0)], l[(0, 1)]], [l[(1, 0)], l[(1, 1)]]];
-            let ds = s_before[i].add_scaled(&ds_before[i], 0.5 * s.dt).jaumann_rate(la, g);
+            let j_i = s.material.elastic.density / rho_i;
+            let ds = s_before[i].add_scaled(&ds_before[i], 0.5 * s.dt).jaumann_rate(la, g, j_i);
             let bits = |d: &Deviator| [d.xx, d.yy, d.zz, d.xy].map(f64::to_bits);
             assert_eq!(bits(&m.ds), bits(&ds), "Jaumann rate of particle {i}");
             assert_eq!([m.dv.x, m.dv.y].map(f64::to_bits), [dv.x, dv.y].map(f64::to_bits), "dv of particle {i}");
