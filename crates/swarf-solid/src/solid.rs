@@ -1084,10 +1084,6 @@ impl Solid {
         let rho0 = self.material.elastic.density;
         let prm = &self.params;
         let corrected = prm.corrected_velocity_gradient;
-        // L's weights: m_j (L̃ = Σ_j (m_j/ρ_i) (v_j − v_i) ⊗ ∇W_ij, the adjoint of the
-        // momentum equation's stress term), or V_j where the Randles–Libersky matrix
-        // corrects it (which is formed with V_j).
-        let l_weight = if corrected { &self.vol[..] } else { &self.p.mass[..] };
         let h = prm.h();
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
@@ -1108,8 +1104,9 @@ impl Solid {
             let ti = &terms[i];
             let (xi, vi, rho_i) = (ti.x(), ti.v(), ti.rho());
             // L = Σ_j (v_j − v_i) ⊗ r_ji m_j F_ij / ρ_i by entry (each product of the outer
-            // product added to its own sum, negated as for XSPH; V_j for m_j/ρ_i where
-            // corrected).
+            // product added to its own sum, negated as for XSPH): the weights m_j/ρ_i make
+            // it the adjoint of the momentum equation's stress term. Where the
+            // Randles–Libersky matrix corrects it, V_j, the weights of that matrix.
             let mut lgv = [[f64x4::splat(0.0); 2]; 2];
             // The momentum equation (a_x, a_y, the viscous and the artificial-stress power),
             // and XSPH, Σ_j (v_j − v_i) m_j / ρ̄_ij W_ij (v_j − v_i is the negated v_ij,
@@ -1141,11 +1138,11 @@ impl Solid {
                     None => kernel.w_f_x4(r2.sqrt()),
                 };
                 let (gx, gy) = (rx * f, ry * f);
-                let vf = f64x4::new(jl.map(|j| l_weight[j])) * f;
+                let mj = f64x4::new(jl.map(|j| p.mass[j]));
+                let vf = if corrected { f64x4::new(jl.map(|j| vol[j])) } else { mj } * f;
                 let (gvx, gvy) = (rx * vf, ry * vf);
                 let live = f64x4::new([0.0, 1.0, 2.0, 3.0]).simd_lt(splat((len - 4 * g) as f64));
                 let lv = [[vx_ * gvx, vx_ * gvy], [vy_ * gvx, vy_ * gvy]];
-                let mj = f64x4::new(jl.map(|j| p.mass[j]));
                 let mut as_term = zero;
                 if use_as {
                     let fn_ = f_n(w * splat(inv_wdx));
