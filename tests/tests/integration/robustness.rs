@@ -21,10 +21,9 @@ fn run(exe: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     Command::new(exe).arg("run").args(SMALL).arg("--out").arg(out).args(extra).output().expect("the binary runs")
 }
 
-/// The small cut started in `out`, checkpointing every 0.05 s, returned once it has
-/// written its first checkpoint (and is still running).
-fn running_with_a_checkpoint(exe: &Path, out: &Path) -> std::process::Child {
-    let mut child = Command::new(exe)
+/// The small cut started in `out`, checkpointing every 0.05 s, its output discarded.
+fn start_small_with_checkpoints(exe: &Path, out: &Path) -> std::process::Child {
+    Command::new(exe)
         .arg("run")
         .args(SMALL)
         .arg("--out")
@@ -33,7 +32,13 @@ fn running_with_a_checkpoint(exe: &Path, out: &Path) -> std::process::Child {
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
-        .expect("the binary starts");
+        .expect("the binary starts")
+}
+
+/// [`start_small_with_checkpoints`], returned once the run has written its first
+/// checkpoint (and is still running).
+fn running_with_a_checkpoint(exe: &Path, out: &Path) -> std::process::Child {
+    let mut child = start_small_with_checkpoints(exe, out);
     let start = Instant::now();
     while !out.join("checkpoint.bin").exists() {
         assert!(child.try_wait().unwrap().is_none(), "the run ended before it wrote a checkpoint");
@@ -82,16 +87,7 @@ fn killed_and_resumed_equals_uninterrupted() {
 
     // The same run, checkpointing often, killed once a checkpoint exists and part of the
     // forces are written.
-    let mut child = Command::new(&exe)
-        .arg("run")
-        .args(SMALL)
-        .arg("--out")
-        .arg(&b)
-        .args(["--checkpoint-every", "0.05"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("the binary starts");
+    let mut child = start_small_with_checkpoints(&exe, &b);
     let start = Instant::now();
     let killed_at = loop {
         let rows = std::fs::read_to_string(b.join("forces.csv")).map(|t| t.lines().count()).unwrap_or(0);
