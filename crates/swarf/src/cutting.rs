@@ -29,6 +29,17 @@ pub struct Summary {
     pub fc_mean_se_n_per_mm: f64,
     /// The same for `ft_mean_n_per_mm` [N/mm].
     pub ft_mean_se_n_per_mm: f64,
+    /// The change of F_c over the steady window along the straight line fitted to the ten
+    /// batch means (null with fewer than twenty samples) [N/mm]: beyond about three of its
+    /// standard errors the window is not steady.
+    pub fc_drift_n_per_mm: f64,
+    /// The standard error of `fc_drift_n_per_mm`, from the batch means' residuals about
+    /// the line [N/mm].
+    pub fc_drift_se_n_per_mm: f64,
+    /// The same for F_t [N/mm].
+    pub ft_drift_n_per_mm: f64,
+    /// The standard error of `ft_drift_n_per_mm` [N/mm].
+    pub ft_drift_se_n_per_mm: f64,
     /// The steady means of the split by feature, keyed `fc_rake_normal_mean_n_per_mm` …
     /// `ft_other_mean_n_per_mm` [N/mm]: they sum to the totals.
     #[serde(flatten)]
@@ -443,30 +454,63 @@ pub fn fmfs_shares(case: &Case, solid: &Solid) -> [f64; 2] {
 /// tenth of the window are longer than the force's correlation time in the cuts of
 /// `cases/`, so that their means are close to independent.
 pub fn batch_standard_errors(forces_csv: &str, steady_from: f64) -> [f64; 2] {
-    const BATCHES: usize = 10;
-    let rows: Vec<[f64; 2]> = forces_csv
+    let rows = steady_rows(forces_csv, steady_from);
+    let n = rows.len();
+    if n < 2 * BATCHES {
+        return [f64::NAN; 2];
+    }
+    [0, 1].map(|k| {
+        let means: Vec<f64> = (0..BATCHES).map(|b| batch_mean(&rows, b, k)).collect();
+        let m = means.iter().sum::<f64>() / BATCHES as f64;
+        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (BATCHES - 1) as f64;
+        (var / BATCHES as f64).sqrt()
+    })
+}
+
+/// The batches of [`batch_standard_errors`].
+const BATCHES: usize = 10;
+
+/// forces.csv's (F_c, F_t) samples at or after `steady_from` \[s\] [N/mm].
+fn steady_rows(forces_csv: &str, steady_from: f64) -> Vec<[f64; 2]> {
+    forces_csv
         .lines()
         .skip(1)
         .filter_map(|l| {
             let v: Vec<f64> = l.split(',').take(4).filter_map(|c| c.parse().ok()).collect();
             (v.len() == 4 && v[0] >= steady_from).then(|| [v[2], v[3]])
         })
-        .collect();
+        .collect()
+}
+
+/// The drift of F_c and F_t over the steady window: the ten batch means of
+/// [`batch_standard_errors`] fitted by a straight line in the batch index, least squares;
+/// per force, its change over the window (ten times its slope per batch) and the standard
+/// error of that change from the residuals about the line (eight degrees of freedom)
+/// [N/mm]; NaN with fewer than twenty samples. A window whose drift exceeds about three of
+/// its standard errors is not steady.
+pub fn steady_drift(forces_csv: &str, steady_from: f64) -> [[f64; 2]; 2] {
+    let rows = steady_rows(forces_csv, steady_from);
     let n = rows.len();
     if n < 2 * BATCHES {
-        return [f64::NAN; 2];
+        return [[f64::NAN; 2]; 2];
     }
     [0, 1].map(|k| {
-        let means: Vec<f64> = (0..BATCHES)
-            .map(|b| {
-                let (lo, hi) = (b * n / BATCHES, (b + 1) * n / BATCHES);
-                rows[lo..hi].iter().map(|r| r[k]).sum::<f64>() / (hi - lo) as f64
-            })
-            .collect();
+        let means: Vec<f64> = (0..BATCHES).map(|b| batch_mean(&rows, b, k)).collect();
+        let kc = |b: usize| b as f64 - 0.5 * (BATCHES - 1) as f64;
+        let sxx: f64 = (0..BATCHES).map(|b| kc(b).powi(2)).sum();
         let m = means.iter().sum::<f64>() / BATCHES as f64;
-        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (BATCHES - 1) as f64;
-        (var / BATCHES as f64).sqrt()
+        let slope = (0..BATCHES).map(|b| kc(b) * (means[b] - m)).sum::<f64>() / sxx;
+        let res: f64 = (0..BATCHES).map(|b| (means[b] - m - slope * kc(b)).powi(2)).sum();
+        let slope_se = (res / (BATCHES - 2) as f64 / sxx).sqrt();
+        [BATCHES as f64 * slope, BATCHES as f64 * slope_se]
     })
+}
+
+/// The mean of column `k` over batch `b` of [`BATCHES`] equal batches of `rows`.
+fn batch_mean(rows: &[[f64; 2]], b: usize, k: usize) -> f64 {
+    let n = rows.len();
+    let (lo, hi) = (b * n / BATCHES, (b + 1) * n / BATCHES);
+    rows[lo..hi].iter().map(|r| r[k]).sum::<f64>() / (hi - lo) as f64
 }
 
 /// How a run is driven, beyond its case.
@@ -956,6 +1000,7 @@ fn drive_in_pool(
     let t_c = m(|x| x.thickness_mean);
     let forces_csv = read("forces.csv")?;
     let se = batch_standard_errors(&forces_csv, steady_from);
+    let drift = steady_drift(&forces_csv, steady_from);
     let wall = d.wall_before + start.elapsed().as_secs_f64();
     let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
@@ -977,6 +1022,10 @@ fn drive_in_pool(
         ft_mean_n_per_mm: mean[1],
         fc_mean_se_n_per_mm: se[0],
         ft_mean_se_n_per_mm: se[1],
+        fc_drift_n_per_mm: drift[0][0],
+        fc_drift_se_n_per_mm: drift[0][1],
+        ft_drift_n_per_mm: drift[1][0],
+        ft_drift_se_n_per_mm: drift[1][1],
         force_split_mean_n_per_mm: FORCE_COLUMNS[2..]
             .iter()
             .zip(&mean[2..])
@@ -1088,5 +1137,25 @@ mod tests {
         assert!((se[0] - expected).abs() < 1e-12 && (se[1] - 2.0 * expected).abs() < 1e-12, "{se:?}");
         // Fewer than twenty samples: no estimate.
         assert!(batch_standard_errors(&text, 2.0)[0].is_nan());
+    }
+
+    #[test]
+    fn the_drift_of_the_steady_window_is_the_line_through_its_batch_means() {
+        // Ten batches of two samples after a transient that is left out. F_c rises by 1 a
+        // batch (its samples b ± 0.5): the line is exact, a drift of 10 with no error.
+        // F_t's batch means alternate, 40 ± 1: the slope is −5/82.5 a batch (Σ (b − 4.5)
+        // (−1)^b = −5 over Σ (b − 4.5)² = 82.5), a drift of −20/33, and the residuals'
+        // variance (10 − 10/16.5 + 25/82.5)/8 over 82.5, times 100, gives the error 40/33.
+        let mut text = String::from("time_s,cut_length_mm,fc_n_per_mm,ft_n_per_mm\n0.5,0,1000,1000\n");
+        for k in 0..20 {
+            let b = (k / 2) as f64;
+            let fc = b + if k % 2 == 0 { 0.5 } else { -0.5 };
+            let ft = 40.0 + if (k / 2) % 2 == 0 { 1.0 } else { -1.0 };
+            text += &format!("{},0,{fc},{ft}\n", 1.0 + k as f64);
+        }
+        let [fc, ft] = steady_drift(&text, 1.0);
+        assert!((fc[0] - 10.0).abs() < 1e-12 && fc[1].abs() < 1e-12, "{fc:?}");
+        assert!((ft[0] + 20.0 / 33.0).abs() < 1e-12 && (ft[1] - 40.0 / 33.0).abs() < 1e-12, "{ft:?}");
+        assert!(steady_drift(&text, 2.0)[0][0].is_nan(), "fewer than twenty samples");
     }
 }

@@ -827,6 +827,23 @@ fn report(result: Result<Summary, RunError>, out: &std::path::Path) -> ExitCode 
                 s.wall_seconds
             );
             swarf::say!(
+                "steady window: Fc drifts by {:+.1} ± {:.1} N/mm along it, Ft by {:+.1} ± {:.1} N/mm",
+                s.fc_drift_n_per_mm,
+                s.fc_drift_se_n_per_mm,
+                s.ft_drift_n_per_mm,
+                s.ft_drift_se_n_per_mm
+            );
+            let drifting = |d: f64, se: f64| d.abs() > 3.0 * se;
+            if drifting(s.fc_drift_n_per_mm, s.fc_drift_se_n_per_mm)
+                || drifting(s.ft_drift_n_per_mm, s.ft_drift_se_n_per_mm)
+            {
+                eprintln!(
+                    "warning: the forces drift along the steady window by more than three standard errors: the \
+                     window is not steady, and its means depend on where it ends (cut further, or start it later \
+                     with cut.steady_from)"
+                );
+            }
+            swarf::say!(
                 "rake face: chip {:.0} K, tool {:.0} K over the steady window ({:.0} K, {:.0} K at the end); \
                  chip thickness {:.3} mm; deepest penetration {:.3} Δx",
                 s.rake_face_temperature_chip_mean_k,
