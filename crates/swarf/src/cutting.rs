@@ -447,55 +447,53 @@ pub fn fmfs_shares(case: &Case, solid: &Solid) -> [f64; 2] {
     [share(chip_fmfs, chip), share(fmfs, solid.p.len())]
 }
 
-/// The standard errors of the steady means of F_c and F_t from forces.csv's text: the
-/// samples at or after `steady_from` \[s\] cut into ten batches of equal count (the
-/// first ones one sample longer where it does not divide), the sample standard deviation
-/// of the batch means over √10 [N/mm]; NaN with fewer than twenty samples. Batches of a
-/// tenth of the window are longer than the force's correlation time in the cuts of
-/// `cases/`, so that their means are close to independent.
-pub fn batch_standard_errors(forces_csv: &str, steady_from: f64) -> [f64; 2] {
-    let rows = steady_rows(forces_csv, steady_from);
-    let n = rows.len();
-    if n < 2 * BATCHES {
-        return [f64::NAN; 2];
-    }
-    [0, 1].map(|k| {
-        let means: Vec<f64> = (0..BATCHES).map(|b| batch_mean(&rows, b, k)).collect();
-        let m = means.iter().sum::<f64>() / BATCHES as f64;
-        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (BATCHES - 1) as f64;
-        (var / BATCHES as f64).sqrt()
-    })
-}
-
-/// The batches of [`batch_standard_errors`].
-const BATCHES: usize = 10;
-
-/// forces.csv's (F_c, F_t) samples at or after `steady_from` \[s\] [N/mm].
-fn steady_rows(forces_csv: &str, steady_from: f64) -> Vec<[f64; 2]> {
-    forces_csv
+/// The means of F_c and F_t over ten batches of equal count of forces.csv's samples at or
+/// after `steady_from` \[s\] (the first ones one sample longer where it does not divide)
+/// [N/mm]; `None` with fewer than twenty samples. Batches of a tenth of the window are
+/// longer than the force's correlation time in the cuts of `cases/`, so that their means
+/// are close to independent.
+pub fn batch_means(forces_csv: &str, steady_from: f64) -> Option<[[f64; BATCHES]; 2]> {
+    let rows: Vec<[f64; 2]> = forces_csv
         .lines()
         .skip(1)
         .filter_map(|l| {
             let v: Vec<f64> = l.split(',').take(4).filter_map(|c| c.parse().ok()).collect();
             (v.len() == 4 && v[0] >= steady_from).then(|| [v[2], v[3]])
         })
-        .collect()
+        .collect();
+    let n = rows.len();
+    (n >= 2 * BATCHES).then(|| {
+        [0, 1].map(|k| {
+            std::array::from_fn(|b| {
+                let (lo, hi) = (b * n / BATCHES, (b + 1) * n / BATCHES);
+                rows[lo..hi].iter().map(|r| r[k]).sum::<f64>() / (hi - lo) as f64
+            })
+        })
+    })
 }
 
-/// The drift of F_c and F_t over the steady window: the ten batch means of
-/// [`batch_standard_errors`] fitted by a straight line in the batch index, least squares;
-/// per force, its change over the window (ten times its slope per batch) and the standard
-/// error of that change from the residuals about the line (eight degrees of freedom)
-/// [N/mm]; NaN with fewer than twenty samples. A window whose drift exceeds about three of
-/// its standard errors is not steady.
-pub fn steady_drift(forces_csv: &str, steady_from: f64) -> [[f64; 2]; 2] {
-    let rows = steady_rows(forces_csv, steady_from);
-    let n = rows.len();
-    if n < 2 * BATCHES {
-        return [[f64::NAN; 2]; 2];
-    }
-    [0, 1].map(|k| {
-        let means: Vec<f64> = (0..BATCHES).map(|b| batch_mean(&rows, b, k)).collect();
+/// The batches of [`batch_means`].
+pub const BATCHES: usize = 10;
+
+/// The standard errors of the steady means of F_c and F_t from their [`batch_means`]:
+/// the sample standard deviation of the batch means over √10 [N/mm]; NaN without batches.
+pub fn batch_standard_errors(means: Option<&[[f64; BATCHES]; 2]>) -> [f64; 2] {
+    let Some(means) = means else { return [f64::NAN; 2] };
+    means.map(|means| {
+        let m = means.iter().sum::<f64>() / BATCHES as f64;
+        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (BATCHES - 1) as f64;
+        (var / BATCHES as f64).sqrt()
+    })
+}
+
+/// The drift of F_c and F_t over the steady window: their [`batch_means`] fitted by a
+/// straight line in the batch index, least squares; per force, its change over the window
+/// (ten times its slope per batch) and the standard error of that change from the
+/// residuals about the line (eight degrees of freedom) [N/mm]; NaN without batches. A
+/// window whose drift exceeds about three of its standard errors is not steady.
+pub fn steady_drift(means: Option<&[[f64; BATCHES]; 2]>) -> [[f64; 2]; 2] {
+    let Some(means) = means else { return [[f64::NAN; 2]; 2] };
+    means.map(|means| {
         let kc = |b: usize| b as f64 - 0.5 * (BATCHES - 1) as f64;
         let sxx: f64 = (0..BATCHES).map(|b| kc(b).powi(2)).sum();
         let m = means.iter().sum::<f64>() / BATCHES as f64;
@@ -504,13 +502,6 @@ pub fn steady_drift(forces_csv: &str, steady_from: f64) -> [[f64; 2]; 2] {
         let slope_se = (res / (BATCHES - 2) as f64 / sxx).sqrt();
         [BATCHES as f64 * slope, BATCHES as f64 * slope_se]
     })
-}
-
-/// The mean of column `k` over batch `b` of [`BATCHES`] equal batches of `rows`.
-fn batch_mean(rows: &[[f64; 2]], b: usize, k: usize) -> f64 {
-    let n = rows.len();
-    let (lo, hi) = (b * n / BATCHES, (b + 1) * n / BATCHES);
-    rows[lo..hi].iter().map(|r| r[k]).sum::<f64>() / (hi - lo) as f64
 }
 
 /// How a run is driven, beyond its case.
@@ -999,8 +990,9 @@ fn drive_in_pool(
     let tu = case.workpiece.uncut_chip_thickness;
     let t_c = m(|x| x.thickness_mean);
     let forces_csv = read("forces.csv")?;
-    let se = batch_standard_errors(&forces_csv, steady_from);
-    let drift = steady_drift(&forces_csv, steady_from);
+    let batches = batch_means(&forces_csv, steady_from);
+    let se = batch_standard_errors(batches.as_ref());
+    let drift = steady_drift(batches.as_ref());
     let wall = d.wall_before + start.elapsed().as_secs_f64();
     let probe = rake_face_probe(case, &solid, &contact);
     let th = solid.thermal.as_ref().expect("thermal");
@@ -1132,11 +1124,12 @@ mod tests {
             let b = (k / 2) as f64;
             text += &format!("{},0,{b},{}\n", 1.0 + k as f64, 2.0 * b);
         }
-        let se = batch_standard_errors(&text, 1.0);
+        let se = batch_standard_errors(batch_means(&text, 1.0).as_ref());
         let expected = (55.0 / 6.0 / 10.0f64).sqrt();
         assert!((se[0] - expected).abs() < 1e-12 && (se[1] - 2.0 * expected).abs() < 1e-12, "{se:?}");
         // Fewer than twenty samples: no estimate.
-        assert!(batch_standard_errors(&text, 2.0)[0].is_nan());
+        assert!(batch_means(&text, 2.0).is_none());
+        assert!(batch_standard_errors(None)[0].is_nan());
     }
 
     #[test]
@@ -1153,9 +1146,9 @@ mod tests {
             let ft = 40.0 + if (k / 2) % 2 == 0 { 1.0 } else { -1.0 };
             text += &format!("{},0,{fc},{ft}\n", 1.0 + k as f64);
         }
-        let [fc, ft] = steady_drift(&text, 1.0);
+        let [fc, ft] = steady_drift(batch_means(&text, 1.0).as_ref());
         assert!((fc[0] - 10.0).abs() < 1e-12 && fc[1].abs() < 1e-12, "{fc:?}");
         assert!((ft[0] + 20.0 / 33.0).abs() < 1e-12 && (ft[1] - 40.0 / 33.0).abs() < 1e-12, "{ft:?}");
-        assert!(steady_drift(&text, 2.0)[0][0].is_nan(), "fewer than twenty samples");
+        assert!(steady_drift(None)[0][0].is_nan(), "fewer than twenty samples");
     }
 }
