@@ -991,6 +991,141 @@ mod tests {
         assert_eq!(table.lines().count(), e.len() + 1);
     }
 
+    /// A smooth stand-in for the built-in case near μ = 0.5: per condition the forces
+    /// F = F₀ + J·(p − p₀) [N/mm], with F₀ and J regressed on swarf's own runs of the
+    /// synthetic problem (docs/verification.md, "Parameter identification").
+    struct Smooth {
+        /// Per condition, per quantity: F₀ and its slopes over the parameters.
+        rows: Vec<Vec<(f64, Vec<f64>)>>,
+        /// The truth p₀.
+        truth: Vec<f64>,
+    }
+
+    impl Smooth {
+        fn at(&self, p: &[f64]) -> Vec<Vec<f64>> {
+            let row = |(f0, j): &(f64, Vec<f64>)| {
+                f0 + j.iter().zip(p).zip(&self.truth).map(|((j, p), t)| j * (p - t)).sum::<f64>()
+            };
+            self.rows.iter().map(|c| c.iter().map(row).collect()).collect()
+        }
+
+        /// The measured file of a synthetic problem: each F₀ with sd = 2 % of it, moved by
+        /// `z` standard deviations (conditions and quantities in order).
+        fn measured(&self, z: &[f64]) -> Vec<Condition> {
+            let mut z = z.iter();
+            self.rows
+                .iter()
+                .map(|c| {
+                    let measured = c
+                        .iter()
+                        .enumerate()
+                        .map(|(k, (f0, _))| {
+                            let sd = 0.02 * f0;
+                            (format!("q{k}"), Quantity { value: f0 + sd * z.next().unwrap(), sd })
+                        })
+                        .collect();
+                    Condition { case: None, set: vec![], measured }
+                })
+                .collect()
+        }
+    }
+
+    impl Evaluator for Smooth {
+        fn evaluate(&mut self, _first: usize, batch: &[Vec<f64>]) -> Result<Vec<Outcome>, String> {
+            Ok(batch.iter().map(|p| Outcome::Done(self.at(p))).collect())
+        }
+    }
+
+    /// Standard normal draws: splitmix64 and Box–Muller.
+    fn gaussians(seed: u64, n: usize) -> Vec<f64> {
+        let mut state = seed;
+        let mut uniform = || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut x = state;
+            x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((x ^ (x >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| {
+                let (u, v) = (1.0 - uniform(), uniform());
+                (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+            })
+            .collect()
+    }
+
+    /// The noise of `examples/fit/default-mu.toml` (seed 1 of `synthetic.py`), in
+    /// standard deviations: F_c, F_t.
+    const SEED1_ONE: [f64; 2] = [1.288_104, 1.449_522];
+
+    /// The built-in case at μ = 0.5: F_c = 219.6 + 27.1 (μ − 0.5), F_t = 76.4 + 63.8 (μ − 0.5),
+    /// F₀ its run at the truth and the slopes regressed on its runs at μ = 0.44–0.70.
+    fn built_in_one() -> Smooth {
+        Smooth { rows: vec![vec![(219.6, vec![27.1]), (76.4, vec![63.8])]], truth: vec![0.5] }
+    }
+
+    #[test]
+    fn a_noiseless_model_meets_three_per_cent_in_half_the_seeds() {
+        // With F_c and F_t known to 2 %, μ is known to σ_μ = 1/sqrt(Σ (J/sd)²) = 0.0237,
+        // 4.7 % of it: the best point lies within 3 % of the truth with probability
+        // erf(0.015 / (σ_μ √2)) = 0.474, and the Δχ² = 1 interval holds the truth with
+        // probability 0.683, whatever the optimiser.
+        let model = built_in_one();
+        let sigma = 1.0 / ((27.1f64 / (0.02 * 219.6)).powi(2) + (63.8f64 / (0.02 * 76.4)).powi(2)).sqrt();
+        assert!((sigma - 0.0237).abs() < 5e-4, "{sigma}");
+        let f = [free("contact.friction", 0.1, 1.0)];
+        let fit = |z: &[f64]| {
+            let conditions = model.measured(z);
+            let mut ev = Smooth { rows: model.rows.clone(), truth: model.truth.clone() };
+            let e = minimise(Method::Brent, &f, &conditions, 30, &mut ev).unwrap();
+            let iv = linearised_intervals(&f, &conditions, &e, 1.0).unwrap()[0];
+            (best(&e).unwrap().params[0], iv, e.len())
+        };
+        // Seed 1: the best point 7.7 % above the truth, the interval beside it.
+        let (mu, iv, n) = fit(&SEED1_ONE);
+        assert!(n <= 30);
+        assert!((mu - 0.5384).abs() < 1e-3, "{mu}");
+        assert!(iv.lo > 0.5 && (iv.hi - iv.lo - 2.0 * sigma).abs() < 1e-6, "{iv:?}");
+        // Over 400 seeds.
+        let seeds = 400;
+        let (mut within, mut covered) = (0, 0);
+        for seed in 0..seeds {
+            let (mu, iv, _) = fit(&gaussians(seed, 2));
+            within += usize::from((mu / 0.5 - 1.0).abs() <= 0.03);
+            covered += usize::from(iv.lo <= 0.5 && 0.5 <= iv.hi);
+        }
+        let share = |k: usize| k as f64 / seeds as f64;
+        // Binomial standard errors over 400 seeds: 0.025 and 0.023; bounds at 2.5 of them.
+        assert!((share(within) - 0.474).abs() < 0.063, "within 3 %: {}", share(within));
+        assert!((share(covered) - 0.683).abs() < 0.058, "covered: {}", share(covered));
+    }
+
+    #[test]
+    fn two_parameters_from_two_conditions_fall_outside_three_per_cent_at_seed_one() {
+        // The two-parameter problem (μ and A at rake 0° and 10°) with the forces' slopes
+        // over μ and ln A regressed on the sixty runs of its fit (N/mm per unit of each):
+        // the seed-1 noise of examples/fit/default-mu-jca.toml puts the least-squares point
+        // at μ 4.3 % below the truth and A 3.1 % above it, for a model without scatter.
+        let a0 = 948.2e6;
+        let per_ln_a = |s: f64| s / a0;
+        let model = Smooth {
+            rows: vec![
+                vec![(230.7, vec![40.0, per_ln_a(147.1)]), (81.8, vec![66.5, per_ln_a(48.2)])],
+                vec![(204.2, vec![38.0, per_ln_a(116.0)]), (39.5, vec![55.6, per_ln_a(40.0)])],
+            ],
+            truth: vec![0.5, a0],
+        };
+        let z = [1.288, 1.449, 0.066, -0.765];
+        let f = [free("contact.friction", 0.1, 1.0), free("workpiece.material.jc_a", 0.7 * a0, 1.3 * a0)];
+        let conditions = model.measured(&z);
+        let mut ev = Smooth { rows: model.rows.clone(), truth: model.truth.clone() };
+        let e = minimise(Method::NelderMead, &f, &conditions, 60, &mut ev).unwrap();
+        assert!(e.len() <= 60);
+        let b = best(&e).unwrap();
+        let (mu, a) = (b.params[0] / 0.5 - 1.0, b.params[1] / a0 - 1.0);
+        assert!((mu + 0.043).abs() < 0.01 && (a - 0.031).abs() < 0.01, "{mu} {a}");
+    }
+
     #[test]
     fn folding_keeps_points_in_the_box() {
         for (z, f) in [(0.3, 0.3), (1.2, 0.8), (-0.25, 0.25), (2.5, 0.5), (-1.5, 0.5), (1.0, 1.0)] {
