@@ -13,8 +13,9 @@ use swarf_material::Deviator;
 pub const MAGIC: &[u8; 8] = b"SWARFCK\0";
 /// The format version written and accepted. It changes with the layout and with the
 /// scheme whose state it holds (12: the strain rate with weights m_j/ρ_i and the Kirchhoff
-/// stress rate), so that a run is never continued by equations other than its own.
-pub const VERSION: u64 = 12;
+/// stress rate; 13: where the last conduction evaluation used FMFS), so that a run is
+/// never continued by equations other than its own.
+pub const VERSION: u64 = 13;
 
 /// A checkpoint that cannot be used.
 #[derive(Debug, thiserror::Error)]

@@ -369,6 +369,10 @@ impl Thermal {
         w.slice(&h.loss_rate);
         w.f64(h.loss_power);
         w.slice(&h.surface);
+        // Where the last evaluation used FMFS: what the frames and the summary report until
+        // the next one.
+        let used: Vec<bool> = (0..h.rate.len()).map(|i| h.conduction().uses_fmfs(i)).collect();
+        w.slice(&used);
         w.slice(tool.as_ref().map_or(&[][..], |t| &t.temp[..]));
         // The flows so far, with Σ m c_p T of the current state.
         self.audit(p).save_fields(w);
@@ -386,6 +390,9 @@ impl Thermal {
         h.loss_power = r.f64()?;
         h.surface.resize(h.rate.len(), false);
         r.slice_into(&mut h.surface, "surface flags")?;
+        let mut used = vec![false; h.rate.len()];
+        r.slice_into(&mut used, "FMFS flags")?;
+        h.conduction_mut().restore_fmfs_used(&used);
         let mut empty = Vec::new();
         let tool_temp = self.tool.as_mut().map_or(&mut empty, |t| &mut t.temp);
         r.slice_into(tool_temp, "tool temperature")?;

@@ -122,6 +122,14 @@ impl<const D: usize> Conduction<D> {
         self.fmfs_used.get(i).copied().unwrap_or(false)
     }
 
+    /// Sets where the last enhanced evaluation used FMFS, as [`uses_fmfs`](Self::uses_fmfs)
+    /// reports it: for a state read back from a checkpoint, so that what a run reports
+    /// before its next evaluation is what it would have reported without the restart.
+    pub fn restore_fmfs_used(&mut self, used: &[bool]) {
+        self.fmfs_used.clear();
+        self.fmfs_used.extend_from_slice(used);
+    }
+
     /// Writes ∇·(k∇T) [W m⁻³] of every particle of one body into `out`.
     pub fn div_k_grad(
         &mut self,

@@ -1115,6 +1115,36 @@ mod tests {
         }
     }
 
+    /// A checkpoint holds where the last conduction evaluation used FMFS, which the frames
+    /// and the summary report until the next evaluation: a resumed run reports the same.
+    #[test]
+    fn a_checkpoint_keeps_where_conduction_used_fmfs() {
+        let case = Case::builtin_default();
+        let (mut solid, mut contact) = build(&case);
+        let used = |s: &Solid| (0..s.p.len()).map(|i| s.thermal.as_ref().unwrap().uses_fmfs(i)).collect::<Vec<_>>();
+        // On until the flags differ from those a solid just built for the case has, then
+        // a step past the last evaluation.
+        let initial = used(&build(&case).0);
+        let mut steps = 0;
+        while used(&solid) == initial {
+            solid.step_with(&mut contact).unwrap();
+            steps += 1;
+            assert!(steps < 20_000, "the flags stay as built");
+        }
+        solid.step_with(&mut contact).unwrap();
+        let before = used(&solid);
+        let n_fmfs = before.iter().filter(|&&u| u).count();
+        assert!(n_fmfs > 0 && n_fmfs < solid.p.len(), "{n_fmfs} of {}", solid.p.len());
+        let mut w = crate::checkpoint::Writer::new();
+        solid.save_state(&mut w);
+        let bytes = w.into_bytes();
+        let mut r = crate::checkpoint::Reader::new("test", &bytes).unwrap();
+        let (mut back, _) = build(&case);
+        back.restore_state(&mut r).unwrap();
+        r.finish().unwrap();
+        assert_eq!(used(&back), before);
+    }
+
     #[test]
     fn the_standard_error_of_the_steady_means_from_batches() {
         // Ten batches of two samples, F_c = b and F_t = 2b in batch b, after a transient
