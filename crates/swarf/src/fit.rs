@@ -994,6 +994,7 @@ mod tests {
     /// A smooth stand-in for the built-in case near μ = 0.5: per condition the forces
     /// F = F₀ + J·(p − p₀) [N/mm], with F₀ and J regressed on swarf's own runs of the
     /// synthetic problem (docs/verification.md, "Parameter identification").
+    #[derive(Clone)]
     struct Smooth {
         /// Per condition, per quantity: F₀ and its slopes over the parameters.
         rows: Vec<Vec<(f64, Vec<f64>)>>,
@@ -1076,7 +1077,7 @@ mod tests {
         let f = [free("contact.friction", 0.1, 1.0)];
         let fit = |z: &[f64]| {
             let conditions = model.measured(z);
-            let mut ev = Smooth { rows: model.rows.clone(), truth: model.truth.clone() };
+            let mut ev = model.clone();
             let e = minimise(Method::Brent, &f, &conditions, 30, &mut ev).unwrap();
             let iv = linearised_intervals(&f, &conditions, &e, 1.0).unwrap()[0];
             (best(&e).unwrap().params[0], iv, e.len())
@@ -1105,7 +1106,7 @@ mod tests {
         // The two-parameter problem (μ and A at rake 0° and 10°) with the forces' slopes
         // over μ and ln A regressed on the sixty runs of its fit (N/mm per unit of each):
         // the seed-1 noise of examples/fit/default-mu-jca.toml puts the least-squares point
-        // at μ 4.3 % below the truth and A 3.1 % above it, for a model without scatter.
+        // at μ 4.2 % below the truth and A 3.1 % above it, for a model without scatter.
         let a0 = 948.2e6;
         let per_ln_a = |s: f64| s / a0;
         let model = Smooth {
@@ -1118,7 +1119,7 @@ mod tests {
         let z = [1.288, 1.449, 0.066, -0.765];
         let f = [free("contact.friction", 0.1, 1.0), free("workpiece.material.jc_a", 0.7 * a0, 1.3 * a0)];
         let conditions = model.measured(&z);
-        let mut ev = Smooth { rows: model.rows.clone(), truth: model.truth.clone() };
+        let mut ev = model.clone();
         let e = minimise(Method::NelderMead, &f, &conditions, 60, &mut ev).unwrap();
         assert!(e.len() <= 60);
         let b = best(&e).unwrap();
