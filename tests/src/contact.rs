@@ -6,8 +6,10 @@
 
 use nalgebra::Vector2;
 use swarf::Particles;
+use swarf::particles::flags;
 use swarf::solid::{HOURGLASS, Solid, SolidParams};
 use swarf::tool::{ToolContact, ToolGeometry};
+use swarf_kernel::Par;
 use swarf_material::{Coulomb, Friction, presets};
 
 use crate::{Options, Report};
@@ -37,8 +39,10 @@ impl Face {
 struct Slide {
     /// Σ|f_t| / Σ|f_N| over the contacts and the steps of the window.
     friction_ratio: f64,
-    /// Σ|f_t| / (n Δx) over the n contacts at least the block's height from its ends, mean
-    /// over the window: the shear traction away from the free ends \[Pa\].
+    /// The tool's force along the face on the part of the block at least the block's height
+    /// from its ends (friction on its contacts, and the pair forces of the wall under it),
+    /// over that part's length of face, mean over the window: the shear traction away from
+    /// the free ends \[Pa\].
     inner_shear_traction: f64,
     /// The standard deviation of the total normal force over its mean, step by step.
     normal_fluctuation: f64,
@@ -53,13 +57,38 @@ struct Slide {
 }
 
 const DX: f64 = 7.5e-6;
-/// The block: particles along the face and across it.
-const BLOCK: (usize, usize) = (8, 6);
-/// The sheared block: long against its height, so that most of its base lies away from
-/// the free ends, where the shear traction falls to zero.
-const SHEARED: (usize, usize) = (32, 8);
+
+/// A block of particles on a lattice of spacing [`DX`].
+#[derive(Clone, Copy, Debug)]
+struct Block {
+    /// Particles along the face.
+    along: usize,
+    /// Particles across it, the first layer on the face.
+    across: usize,
+    /// Perfectly plastic (otherwise elastic).
+    plastic: bool,
+    /// Layers of wall particles (`flags::WALL`) under the first layer, inside the tool and
+    /// moving with it: the tool's own particles, which complete the kernels of the
+    /// block's layers next to the face.
+    wall: usize,
+}
+
+/// The block: particles along the face and across it, elastic.
+const BLOCK: Block = Block { along: 8, across: 6, plastic: false, wall: 0 };
+/// The sheared block: perfectly plastic, long against its height, so that most of its
+/// base lies away from the free ends, where the shear traction falls to zero. Its top
+/// [`HELD`] layers are clamped: seven layers shear between them and the tool.
+const SHEARED: Block = Block { along: 32, across: 10, plastic: true, wall: 0 };
+/// The clamped layers of [`SHEARED`]: as thick as the kernel's reach below them (2h =
+/// 3Δx), so that the holder completes the kernels of the layers beside it and only the
+/// tool's side is a boundary of the sheared layers.
+const HELD: usize = 3;
+/// Layers of wall particles under [`SHEARED`] in its welded variant: enough to complete
+/// the kernels of the layers next to the face (the layer on the face reaches 2h = 3Δx, its
+/// neighbour one layer in 2Δx past the face).
+const WALL_LAYERS: usize = 2;
 /// A block twice as long as [`BLOCK`].
-const LONG_BLOCK: (usize, usize) = (16, 6);
+const LONG_BLOCK: Block = Block { along: 16, ..BLOCK };
 /// The mean normal traction the load presses the block with \[Pa\].
 const PRESSURE: f64 = 100e6;
 /// Steps over which the load comes on, as ½(1 − cos(π k / SETTLE)): slowly and smoothly
@@ -117,22 +146,21 @@ enum Hold {
     /// A uniform load of this multiple of μ times the normal load, against the tool's
     /// motion.
     Load(f64),
-    /// The block's top layer held in place (clamped): the block is sheared between it and
-    /// the tool, whatever the friction.
-    Clamped,
+    /// The block's top layers, this many, held in place (clamped): the block is sheared
+    /// between them and the tool, whatever the friction.
+    Clamped(usize),
 }
 
 /// Presses an elastic Ti6Al4V block onto `face` with the traction [`PRESSURE`], holds it
 /// by `hold`, the tool sliding at `speed` along the face under Coulomb friction `mu`;
 /// measures over [`WINDOW`] steps after [`SETTLE`].
 fn slide(face: Face, mu: f64, speed: f64, hold: Hold) -> Slide {
-    slide_with(face, mu, speed, hold, 1, &|_, _| {}, false, BLOCK)
+    slide_with(face, mu, speed, hold, 1, &|_, _| {}, BLOCK)
 }
 
 /// As [`slide`], with the time step divided by `refine` (and `refine` times the steps),
-/// the standard numerical parameters and the contact changed by `numerics`, a perfectly
-/// plastic block if `plastic`, `(along, across)` particles.
-#[allow(clippy::too_many_arguments)]
+/// the standard numerical parameters and the contact changed by `numerics`, the block
+/// `block`.
 fn slide_with(
     face: Face,
     mu: f64,
@@ -140,34 +168,42 @@ fn slide_with(
     hold: Hold,
     refine: u64,
     numerics: &dyn Fn(&mut SolidParams, &mut ToolContact),
-    plastic: bool,
-    (along, across): (usize, usize),
+    block: Block,
 ) -> Slide {
+    let Block { along, across, plastic, wall } = block;
     let mat = material(plastic);
     let g = geometry();
     let (p0, n0, t0) = frame(&g, face);
     let mut p = Particles::default();
     let rho = mat.elastic.density;
     for a in 0..along {
-        for b in 0..across {
+        for layer in 0..wall + across {
+            // Layer b = 0 is the first on the feature; the wall's layers lie at b < 0.
+            let b = layer as f64 - wall as f64;
             // The first layer on the feature: the load presses it in from the start. On
             // the arc the block's base follows the arc (its layers on circles about the
             // arc's centre, their spacing along the arc Δx at the base).
             let s = (a as f64 - 0.5 * (along - 1) as f64) * DX;
             let i = if face == Face::Edge {
-                let r = g.edge_radius + b as f64 * DX;
+                let r = g.edge_radius + b * DX;
                 let phi = s / g.edge_radius;
                 let x = g.arc_centre() + (n0 * phi.cos() + t0 * phi.sin()) * r;
                 p.push(x, rho, rho * DX * DX * r / g.edge_radius, 300.0)
             } else {
-                p.push(p0 + t0 * s + n0 * (b as f64 * DX), rho, rho * DX * DX, 300.0)
+                p.push(p0 + t0 * s + n0 * (b * DX), rho, rho * DX * DX, 300.0)
             };
-            if matches!(hold, Hold::Clamped) && b == across - 1 {
-                p.flags[i] |= swarf::particles::flags::CLAMPED;
+            if layer < wall {
+                p.flags[i] |= flags::WALL;
+            }
+            if let Hold::Clamped(rows) = hold
+                && layer + rows >= wall + across
+            {
+                p.flags[i] |= flags::CLAMPED;
             }
         }
     }
-    let mass: f64 = p.mass.iter().sum();
+    let is_wall: Vec<bool> = p.flags.iter().map(|f| f & flags::WALL != 0).collect();
+    let mass: f64 = (0..p.len()).filter(|&i| !is_wall[i]).map(|i| p.mass[i]).sum();
     let g_n = PRESSURE * along as f64 * DX / mass;
     let mut params = SolidParams::standard(DX);
     params.plasticity = plastic;
@@ -189,16 +225,25 @@ fn slide_with(
     for i in 0..solid.p.len() {
         solid.p.v[i] = steady(solid.p.x[i], 0.0);
     }
-    let centre = |s: &Solid| s.p.x.iter().sum::<Vector2<f64>>() / s.p.len() as f64;
-    let velocity = |s: &Solid| s.p.v.iter().sum::<Vector2<f64>>() / s.p.len() as f64;
+    // The block's centre and mean velocity (the wall moves with the tool).
+    let body = (0..solid.p.len()).filter(|&i| solid.p.flags[i] & flags::WALL == 0).count() as f64;
+    let mean_of = |s: &Solid, f: &dyn Fn(usize) -> Vector2<f64>| {
+        (0..s.p.len()).filter(|&i| s.p.flags[i] & flags::WALL == 0).map(f).sum::<Vector2<f64>>() / body
+    };
+    let centre = |s: &Solid| mean_of(s, &|i| s.p.x[i]);
+    let velocity = |s: &Solid| mean_of(s, &|i| s.p.v[i]);
     let (mut sum_t, mut sum_n) = (0.0, 0.0);
     let mut normals = Vec::new();
     let at_rest = centre(&solid);
     let mut start = at_rest;
     let mut slip = 0.0;
     let mut failed = None;
-    let (mut inner_sum, mut inner_count) = (0.0, 0usize);
-    let inner = 0.5 * (along - 1) as f64 * DX - across as f64 * DX;
+    // The tool's force along the face on the part of the block at least its height from
+    // its ends, summed over the window, and the length of face under that part: the
+    // lattice columns within `band` of the middle, Δx each.
+    let mut inner_sum = 0.0;
+    let band = inner_band(along, across);
+    let mut window_steps = 0usize;
     for k in 0..steps {
         let ramp = 0.5 - 0.5 * (std::f64::consts::PI * (k as f64 / settle as f64).min(1.0)).cos();
         // On the arc the load turns with the block, by θ = ω τ.
@@ -211,7 +256,7 @@ fn slide_with(
                 let damped = if speed > 0.0 { damper * dv.dot(&t) } else { 0.0 };
                 -(h * mu * g_n * ramp) - damped
             }
-            Hold::Clamped => 0.0,
+            Hold::Clamped(_) => 0.0,
         };
         solid.body_force = -n * (g_n * ramp + damper * dv.dot(&n)) + t * along;
         if let Err(e) = solid.step_with(&mut contact) {
@@ -222,15 +267,21 @@ fn slide_with(
             start = centre(&solid);
         }
         if k > settle {
+            window_steps += 1;
             let (mut ft, mut fn_) = (0.0, 0.0);
             for i in 0..solid.p.len() {
-                if solid.p.contact[i] != 0 {
+                let in_band = (solid.p.x[i] - at_rest).dot(&t).abs() < band;
+                if solid.p.flags[i] & flags::WALL != 0 {
+                    // What the block exerts on the wall, reversed, is the tool's force.
+                    if in_band {
+                        inner_sum -= solid.pair_force(i).dot(&t);
+                    }
+                } else if solid.p.contact[i] != 0 {
                     let f_t = solid.p.f_fric[i];
                     ft += f_t.norm();
                     fn_ += (solid.p.f_ext[i] - f_t).norm();
-                    if (solid.p.x[i] - at_rest).dot(&t).abs() <= inner {
-                        inner_sum += f_t.norm();
-                        inner_count += 1;
+                    if in_band {
+                        inner_sum += f_t.dot(&t);
                     }
                 }
             }
@@ -245,7 +296,7 @@ fn slide_with(
     let var = normals.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / m;
     Slide {
         friction_ratio: sum_t / sum_n,
-        inner_shear_traction: inner_sum / (inner_count.max(1) as f64 * DX),
+        inner_shear_traction: inner_sum / (window_steps.max(1) as f64 * 2.0 * band),
         normal_fluctuation: var.sqrt() / mean,
         tangential_travel_over_dx: (centre(&solid) - start).dot(&t0) / DX,
         slip_speed: slip / m,
@@ -253,6 +304,82 @@ fn slide_with(
         failed,
     }
 }
+
+/// The half-width of the part of a block of `along` columns and `layers` layers at least
+/// its height from its ends, rounded to the nearest edge between columns [m]: a particle
+/// that moves along the face crosses it at a time, and the columns within it, Δx apart,
+/// fill its width 2 × this.
+fn inner_band(along: usize, layers: usize) -> f64 {
+    let half = 0.5 * (along - 1) as f64 - layers as f64;
+    // The columns lie at half-integer offsets from the middle (`along` is even).
+    (half + 0.5).round() * DX
+}
+
+/// Moves the wall particles at `velocity`, with no other force.
+struct Driver {
+    velocity: Vector2<f64>,
+}
+
+impl swarf::solid::ExternalForces for Driver {
+    fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles, _: Par) {
+        state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
+        state.f_fric.iter_mut().for_each(|f| *f = Vector2::zeros());
+    }
+    fn body_velocity(&self) -> Vector2<f64> {
+        self.velocity
+    }
+}
+
+/// A perfectly plastic block of [`SHEARED`]'s length sheared between `driven` layers of
+/// wall particles moving along it at 1 m/s and `held` clamped layers, [`SHEAR_LAYERS`]
+/// free layers between, with no tool face: the shear traction [Pa] on the driven layers
+/// and on the held ones away from the free ends, mean over `window` steps after `start`.
+fn sheared_between(driven: usize, held: usize, start: u64, window: u64) -> (f64, f64) {
+    let mat = material(true);
+    let rho = mat.elastic.density;
+    let (along, layers) = (SHEARED.along, driven + SHEAR_LAYERS + held);
+    let mut p = Particles::default();
+    for a in 0..along {
+        for b in 0..layers {
+            let i = p.push(Vector2::new(a as f64 * DX, b as f64 * DX), rho, rho * DX * DX, 300.0);
+            if b < driven {
+                p.flags[i] |= flags::WALL;
+            } else if b >= driven + SHEAR_LAYERS {
+                p.flags[i] |= flags::CLAMPED;
+            }
+        }
+    }
+    let mut params = SolidParams::standard(DX);
+    params.plasticity = true;
+    params.speed_ref = 1.0;
+    let mut solid = Solid::new(p, mat, params);
+    let mut drive = Driver { velocity: Vector2::new(1.0, 0.0) };
+    let middle = 0.5 * (along - 1) as f64 * DX;
+    let band = inner_band(along, layers);
+    let (mut on_driven, mut on_held) = (0.0, 0.0);
+    for k in 0..start + window {
+        if solid.step_with(&mut drive).is_err() {
+            return (f64::NAN, f64::NAN);
+        }
+        if k >= start {
+            for i in 0..solid.p.len() {
+                if (solid.p.x[i].x - middle).abs() < band {
+                    let f = solid.pair_force(i).x;
+                    if solid.p.flags[i] & flags::WALL != 0 {
+                        on_driven -= f;
+                    } else if solid.p.flags[i] & flags::CLAMPED != 0 {
+                        on_held += f;
+                    }
+                }
+            }
+        }
+    }
+    let length = window as f64 * 2.0 * band;
+    (on_driven / length, on_held / length)
+}
+
+/// Free layers of the block of [`sheared_between`], as many as [`SHEARED`] has.
+const SHEAR_LAYERS: usize = 7;
 
 /// Friction against its law on the rake face, the flank face and the edge arc; a block
 /// held below the limit; the normal force while sliding; a plastic block whose friction
@@ -300,38 +427,52 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
         }
     }
     r.below(case, "stick_slip_over_dx", hold, 0.01);
-    // A perfectly plastic block, its top layer held, the tool sliding under it at 1 m/s
+    // A perfectly plastic block, its top layers held, the tool sliding under it at 1 m/s
     // with μ σ_n ten times the shear yield stress k = σ_y/√3: the block shears, and away
     // from its free ends the contact transmits k per unit length of contact.
     let k = material(true).flow.johnson_cook().a / 3f64.sqrt();
-    let capped = |numerics: &dyn Fn(&mut SolidParams, &mut ToolContact)| {
-        slide_with(Face::Rake, 10.0 * k / PRESSURE, 1.0, Hold::Clamped, 1, numerics, true, SHEARED)
+    let capped = |numerics: &dyn Fn(&mut SolidParams, &mut ToolContact), block: Block| {
+        slide_with(Face::Rake, 10.0 * k / PRESSURE, 1.0, Hold::Clamped(HELD), 1, numerics, block)
     };
-    let s = capped(&|_, _| {});
+    let s = capped(&|_, _| {}, SHEARED);
     check("shear_cap", &s);
     r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
     r.num(case, "shear_cap_k_pa", k);
-    // The target is 5 %, not met: the pair forces across the contact layer's half kernel
-    // carry less than its stress, and the block's odd and even layers slide through each
-    // other unseen by the SPH velocity gradient (a zero-energy mode); so reported
-    // (docs/verification.md, "Shear cap").
+    // The target is 5 %, not met: the tool's face cuts the kernels of the two layers next
+    // to it, and the pair forces of those cut kernels drive the block's odd and even
+    // layers to slide through each other unseen by the SPH velocity gradient (a
+    // zero-energy mode); so reported (docs/verification.md, "Shear cap").
     r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
+    // The same block with the kernels completed across the face by wall particles welded
+    // to the tool: what the contact transmits once the face no longer cuts them.
+    let s = capped(&|_, _| {}, Block { wall: WALL_LAYERS, ..SHEARED });
+    check("shear_cap_wall", &s);
+    r.num(case, "shear_cap_traction_pa_wall", s.inner_shear_traction);
+    r.num(case, "shear_cap_rel_error_wall", (s.inner_shear_traction / k - 1.0).abs());
+    // No tool face: the block sheared between wall layers that move and clamped layers,
+    // three of each (every kernel complete) or one of each (cut as the face cuts them).
+    // The full suite measures past the yield transient, at a shear of about 0.2.
+    let (start, window) = if opts.quick { (SETTLE, WINDOW) } else { (10 * SETTLE, 5 * WINDOW) };
+    for (tag, layers) in [("complete", HELD), ("cut", 1)] {
+        let (driven, held) = sheared_between(layers, layers, start, window);
+        r.num(case, &format!("shear_between_{tag}_rel_error"), (driven / k - 1.0).abs());
+        r.num(case, &format!("shear_between_{tag}_held_rel_error"), (held / k - 1.0).abs());
+    }
     // The same with the hourglass stiffness, which resists that mode, and what the
     // stiffness does to the normal force of the worst slide above and to the books.
     let with_hourglass = |p: &mut SolidParams, _: &mut ToolContact| p.hourglass = HOURGLASS;
-    let s = capped(&with_hourglass);
+    let s = capped(&with_hourglass, SHEARED);
     check("shear_cap_hourglass", &s);
     r.num(case, "shear_cap_rel_error_hourglass", (s.inner_shear_traction / k - 1.0).abs());
     let (face, mu, v) = (Face::Edge, mus[mus.len() - 1], speeds[speeds.len() - 1]);
-    let s = slide_with(face, mu, v, Hold::Load(1.0), 1, &with_hourglass, false, BLOCK);
+    let s = slide_with(face, mu, v, Hold::Load(1.0), 1, &with_hourglass, BLOCK);
     check("fluctuation_hourglass", &s);
     r.num(case, "normal_force_fluctuation_hourglass", s.normal_fluctuation);
     r.num(case, "friction_ratio_rel_error_hourglass", (s.friction_ratio / mu - 1.0).abs());
     r.expect(case, "stable", stable, true);
     // The books of a frictionless slide without XSPH: the tool and the load's work against
     // the kinetic, elastic, viscous and spring lines, at Δt and Δt/2.
-    let books =
-        |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, &|p, _| p.xsph = 0.0, false, BLOCK).books;
+    let books = |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, &|p, _| p.xsph = 0.0, BLOCK).books;
     let (coarse, fine) = (books(1), books(2));
     r.num(case, "books_work_j_per_m", coarse.work);
     r.num(case, "books_contact_spring_j_per_m", coarse.contact_spring);
@@ -342,7 +483,7 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     // The books close but for the time integration's error, of second order in Δt.
     r.above(case, "mechanical_residual_order_in_dt", ratio.abs().log2(), 1.5);
     let hourglass = |p: &mut SolidParams, _: &mut ToolContact| (p.xsph, p.hourglass) = (0.0, HOURGLASS);
-    let books = slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), 1, &hourglass, false, BLOCK).books;
+    let books = slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), 1, &hourglass, BLOCK).books;
     r.num(case, "mechanical_residual_rel_hourglass", books.residual_rel());
     r.num(case, "books_hourglass_rel", books.hourglass / books.work);
     if !opts.quick {
@@ -352,7 +493,7 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
         for (tag, zeta) in [("", 0.0), ("_damped", 1.0)] {
             for mu in [0.35, 1.0] {
                 let damped = |_: &mut SolidParams, c: &mut ToolContact| c.damping = zeta;
-                let s = slide_with(Face::Rake, mu, 10.0, Hold::Load(1.0), 1, &damped, false, LONG_BLOCK);
+                let s = slide_with(Face::Rake, mu, 10.0, Hold::Load(1.0), 1, &damped, LONG_BLOCK);
                 if let Some(e) = &s.failed {
                     eprintln!("{case} long{tag}_mu{mu}: {e}");
                 }

@@ -11,6 +11,13 @@ use swarf_material::Deviator;
 pub mod flags {
     /// Position and velocity held at their initial values (a clamped layer).
     pub const CLAMPED: u8 = 1;
+    /// A particle of the external body's wall (a layer of the tool's own particles): it
+    /// moves with that body ([`ExternalForces::body_velocity`](crate::ExternalForces)),
+    /// feels no external force, and takes part in every pair pass like any other
+    /// particle, so that the kernels of the particles beside the wall reach across it.
+    /// Its pair forces are forces on the external body
+    /// ([`Solid::pair_force`](crate::Solid::pair_force)).
+    pub const WALL: u8 = 2;
 }
 
 macro_rules! particle_fields {

@@ -662,6 +662,11 @@ pub struct Solid {
     /// Each particle's hourglass reference and deformation gradient since it.
     hourglass: Vec<HourglassRef>,
     w_dx: f64,
+    /// Some particle is a wall particle (`flags::WALL`).
+    has_wall: bool,
+    /// The velocity of the external body over the current step [m s⁻¹], which the wall
+    /// particles move with.
+    wall_velocity: Vector2<f64>,
 }
 
 impl Solid {
@@ -678,6 +683,8 @@ impl Solid {
         let mut s = Self {
             search: NeighbourSearch::new(kernel.support_radius(), params.skin_over_dx * params.dx),
             w_dx: kernel.w(params.dx),
+            has_wall: p.flags.iter().any(|f| f & flags::WALL != 0),
+            wall_velocity: Vector2::zeros(),
             kernel,
             nl: NeighbourList::new(),
             nl_fresh: false,
@@ -791,6 +798,9 @@ impl Solid {
             hardening: _,
             hourglass,
             w_dx: _,
+            // Derived from the particles' flags, and set from the body at each step.
+            has_wall: _,
+            wall_velocity: _,
         } = self;
         w.u64(p.len() as u64);
         p.save(w);
@@ -911,6 +921,7 @@ impl Solid {
     pub fn step_with(&mut self, ext: &mut dyn ExternalForces) -> Result<StepInfo, StepError> {
         let dt = self.dt;
         let mut clock = std::time::Instant::now();
+        self.wall_velocity = ext.body_velocity();
         // 1. Predict the half step with the rates of the last step.
         self.predict(0.5 * dt);
         lap(&mut clock, &mut self.times.predict);
@@ -964,6 +975,7 @@ impl Solid {
         let p = &self.p;
         let rates = &self.rates;
         let (el, eps_a) = (&self.material.elastic, self.params.artificial_stress);
+        let (vb, has_wall) = (self.wall_velocity, self.has_wall);
         (&mut self.xh[..], &mut self.vh[..], &mut self.rhoh[..], &mut self.vol[..], &mut self.terms[..])
             .into_par_iter()
             .enumerate()
@@ -974,6 +986,9 @@ impl Solid {
                 if p.flags[i] & flags::CLAMPED != 0 {
                     *xh = p.x0[i];
                     *vh = Vector2::zeros();
+                } else if has_wall && p.flags[i] & flags::WALL != 0 {
+                    *xh = p.x[i] + vb * half;
+                    *vh = vb;
                 } else {
                     *xh = p.x[i] + r.dx * half;
                     *vh = p.v[i] + r.dv * half;
@@ -1004,6 +1019,15 @@ impl Solid {
         // The contact forces read no neighbours and write nothing the pair pass reads
         // except the external force, which it adds to the acceleration.
         ext.apply(t, self.dt, &self.xh, &self.vh, &mut self.p, self.params.par);
+        if self.has_wall {
+            // The wall moves with the body: no contact with it.
+            let p = &mut self.p;
+            for i in 0..p.len() {
+                if p.flags[i] & flags::WALL != 0 {
+                    (p.f_ext[i], p.f_fric[i], p.contact[i]) = (Vector2::zeros(), Vector2::zeros(), 0);
+                }
+            }
+        }
         lap(clock, &mut self.times.contact);
         let rebuilt = self.pair_pass(store);
         if hourglass {
@@ -1088,6 +1112,7 @@ impl Solid {
         let eta2h2 = prm.av_eta * prm.av_eta * h * h;
         let inv_wdx = 1.0 / self.w_dx;
         let use_as = prm.artificial_stress > 0.0;
+        let has_wall = self.has_wall;
         let (load, loaded) = (self.body_force, self.body_force != Vector2::zeros());
         let xh = &self.xh;
         let kernel = &self.kernel;
@@ -1205,6 +1230,8 @@ impl Solid {
             // would carry it into the tool with no work done).
             out.dx = if p.flags[i] & flags::CLAMPED != 0 {
                 Vector2::zeros()
+            } else if has_wall && p.flags[i] & flags::WALL != 0 {
+                vi
             } else if p.f_ext[i] != Vector2::zeros() {
                 vi
             } else {
@@ -1250,6 +1277,7 @@ impl Solid {
         let update = PointStep { dt, plastic, g, flow: &flow, chi, heat_scale, rho0: mat.elastic.density };
         let p = &mut self.p;
         let (x0, fl) = (&p.x0, &p.flags);
+        let (vb, has_wall) = (self.wall_velocity, self.has_wall);
         (
             &mut p.x[..],
             &mut p.v[..],
@@ -1280,6 +1308,9 @@ impl Solid {
                 if fl[i] & flags::CLAMPED != 0 {
                     *x = x0[i];
                     *v = Vector2::zeros();
+                } else if has_wall && fl[i] & flags::WALL != 0 {
+                    // Moved by Δt v_b through `dx`; its velocity stays the body's.
+                    *v = vb;
                 }
                 // The watchdog's test, on the state just written (read by `watchdog`).
                 if *failed == 0 && bounds.violated(*x, *v, *rho, s) {
@@ -1297,19 +1328,34 @@ impl Solid {
         Ok(())
     }
 
+    /// The force the other particles exert on particle `i` at the last half step, the sum of
+    /// its pair terms (stress, artificial viscosity and stress, hourglass) [N m⁻¹]:
+    /// m_i (a_i − f_ext,i / m_i − g). On a wall particle it is a force on the external
+    /// body; its pairs with other wall particles cancel over the wall.
+    pub fn pair_force(&self, i: usize) -> Vector2<f64> {
+        (self.rates[i].dv - self.body_force) * self.p.mass[i] - self.p.f_ext[i]
+    }
+
     /// The energies now: the kinetic and elastic energy of the current state, summed over
     /// a tree fixed by the particle count, and the integrals of the run so far.
     pub fn energies(&self) -> Energies {
         let el = self.material.elastic;
         let g = el.shear_modulus();
-        let p = &self.p;
-        let [kinetic, elastic] = fixed_sum(p.len(), self.params.par, |i| {
+        let (p, has_wall) = (&self.p, self.has_wall);
+        // A wall particle's motion is the external body's, and so is its kinetic energy.
+        let energy = |i: usize, wall: bool| {
             [
-                0.5 * p.mass[i] * p.v[i].norm_squared(),
+                if wall { 0.0 } else { 0.5 * p.mass[i] * p.v[i].norm_squared() },
                 p.mass[i] / p.rho[i] * p.s[i].energy_density(g, el.density / p.rho[i])
                     + p.mass[i] * el.pressure_energy(p.rho[i]),
             ]
-        });
+        };
+        // Without wall particles the pass is the one without the test (`wall` folds away).
+        let [kinetic, elastic] = if has_wall {
+            fixed_sum(p.len(), self.params.par, |i| energy(i, p.flags[i] & flags::WALL != 0))
+        } else {
+            fixed_sum(p.len(), self.params.par, |i| energy(i, false))
+        };
         Energies { kinetic, elastic, ..self.energy }
     }
 
@@ -1317,34 +1363,55 @@ impl Solid {
     /// of the body that exerts the external forces.
     fn accumulate_energies(&mut self, dt: f64, vb: Vector2<f64>) {
         let (p, rates, pp, vh, g) = (&self.p, &self.rates, &self.plastic_power, &self.vh, self.body_force);
+        let has_wall = self.has_wall;
         // One pass, summed over a tree fixed by the particle count (the same bits on any
         // number of threads). The forces from outside the body do work at the step's mean
         // velocity (v_n + v_{n+1})/2, which makes the change of kinetic energy exactly the
         // work of all forces: what the penalty springs do differently from a continuous
         // spring then shows in their own line, not in the residual.
-        let sums = fixed_sum(p.len(), self.params.par, |i| {
+        let powers = |i: usize, wall: bool| {
             // Friction acts where a contact force does (a particle apart from the body may
             // keep its friction force as the memory of its next contact).
             let f = p.f_ext[i];
             let f_t = if f != Vector2::zeros() { p.f_fric[i] } else { Vector2::zeros() };
             let f_n = f - f_t;
             let clamped = p.flags[i] & flags::CLAMPED != 0;
-            let v = if clamped { Vector2::zeros() } else { p.v[i] - rates[i].dv * (0.5 * dt) };
+            let v = if clamped {
+                Vector2::zeros()
+            } else if wall {
+                vb
+            } else {
+                p.v[i] - rates[i].dv * (0.5 * dt)
+            };
             let xdot = rates[i].dx;
+            // A wall particle keeps the body's velocity against the pair forces F_w on it:
+            // the body does −F_w · v_b on the particles through it (it feels no load).
+            let (f_body, load) = if wall {
+                let f_w = (rates[i].dv - g) * p.mass[i];
+                (-f_w.dot(&vb), 0.0)
+            } else {
+                (f.dot(&vb), p.mass[i] * g.dot(&v))
+            };
             [
                 rates[i].av_power,
                 pp[i][0] * p.mass[i],
                 pp[i][1] * p.mass[i],
-                f.dot(&v),
+                if wall { f_body } else { f.dot(&v) },
                 rates[i].as_power,
-                f.dot(&vb),
-                p.mass[i] * g.dot(&v),
+                f_body,
+                load,
                 -f_t.dot(&(v - vb)),
                 -f_n.dot(&(xdot - vb)) - f_n.dot(&(v - vh[i])),
                 f_n.dot(&(xdot - vh[i])),
                 p.mass[i] * rates[i].hg.dot(&v),
             ]
-        });
+        };
+        // Without wall particles the pass is the one without the test (`wall` folds away).
+        let sums = if has_wall {
+            fixed_sum(p.len(), self.params.par, |i| powers(i, p.flags[i] & flags::WALL != 0))
+        } else {
+            fixed_sum(p.len(), self.params.par, |i| powers(i, false))
+        };
         let e = &mut self.energy;
         let lines = [
             &mut e.viscous,
@@ -1749,5 +1816,66 @@ mod tests {
         for v in r {
             assert!((v + 0.5).abs() < 1e-15, "{r:?}");
         }
+    }
+
+    /// Moves the wall particles at its velocity and exerts no force.
+    struct Drive(Vector2<f64>);
+
+    impl ExternalForces for Drive {
+        fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles, _: Par) {
+            state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
+            state.f_fric.iter_mut().for_each(|f| *f = Vector2::zeros());
+        }
+        fn body_velocity(&self) -> Vector2<f64> {
+            self.0
+        }
+    }
+
+    /// An elastic block sheared between three layers of wall particles moving along it and
+    /// three clamped layers: the walls keep the body's motion, the pair forces still sum
+    /// to zero over all particles (what the walls feel is what the block feels, reversed),
+    /// and the books close with the walls' work as the body's.
+    #[test]
+    fn wall_particles_move_with_the_body_and_the_books_close() {
+        let mat = swarf_material::presets::ti6al4v();
+        let dx = 7.5e-6;
+        let (along, layers, walls, held) = (24, 13, 3, 3);
+        let mut p = Particles::default();
+        p.add_lattice(Vector2::zeros(), [along, layers], dx, mat.elastic.density, 300.0, |_| true);
+        for i in 0..p.len() {
+            let b = (p.x[i].y / dx).round() as usize;
+            if b < walls {
+                p.flags[i] |= flags::WALL;
+            } else if b >= layers - held {
+                p.flags[i] |= flags::CLAMPED;
+            }
+        }
+        let mut params = SolidParams::standard(dx);
+        params.plasticity = false;
+        let mut solid = Solid::new(p, mat, params);
+        let v = Vector2::new(1.0, 0.0);
+        let mut drive = Drive(v);
+        for _ in 0..1000 {
+            solid.step_with(&mut drive).unwrap();
+        }
+        let (mut sum, mut scale, mut on_walls) = (Vector2::zeros(), 0.0, Vector2::zeros());
+        for i in 0..solid.p.len() {
+            let f = solid.pair_force(i);
+            sum += f;
+            scale += f.norm();
+            if solid.p.flags[i] & flags::WALL != 0 {
+                on_walls += f;
+                assert_eq!(solid.p.v[i], v);
+                let moved = solid.p.x[i] - solid.p.x0[i] - v * solid.time;
+                assert!(moved.norm() < 1e-9 * dx, "wall particle {i} is {moved:?} off the body's motion");
+            }
+        }
+        assert!(sum.norm() < 1e-12 * scale, "the pair forces sum to {sum:?} against {scale:e} N/m");
+        // The block holds the walls back.
+        assert!(on_walls.x < -1e-3 * scale, "{on_walls:?}");
+        let books = solid.energies().audit();
+        assert!(books.work > 0.0);
+        let rel = books.residual_rel();
+        assert!(rel.abs() < 1e-5, "residual {rel:e} of the work {:e} J/m", books.work);
     }
 }

@@ -14,6 +14,7 @@ use swarf_material::{ContactState, FlowStressModel, Friction, FrictionLaw, stick
 use swarf_thermal::frictional_heat;
 
 use crate::particles::Particles;
+use crate::particles::flags::WALL;
 use crate::solid::ExternalForces;
 
 /// The shape of the tool.
@@ -326,6 +327,10 @@ impl ExternalForces for ToolContact {
             (self.geometry.outline(), self.velocity, self.kappa, self.friction, self.heat_fraction);
         let (flow, zeta, keep) = (self.flow, self.damping, self.keep_history);
         let (mass, rho, eps_p, eps_dot, temp) = (&state.mass, &state.rho, &state.eps_p, &state.eps_dot, &state.temp);
+        // How deep particle i is in the tool; the tool's own wall particles are not in
+        // contact with it.
+        let flags = &state.flags;
+        let penetration = |i: usize| geo.penetration(x[i] - shift).filter(|_| flags[i] & WALL == 0);
         // k w = σ_y/√3 · sqrt(m/ρ) of particle i: what a sheared layer of it carries.
         let shear_capacity =
             |i: usize| flow.sigma(eps_p[i], eps_dot[i], temp[i]) / 3f64.sqrt() * (mass[i] / rho[i]).sqrt();
@@ -342,7 +347,7 @@ impl ExternalForces for ToolContact {
             .into_par_iter()
             .enumerate()
             .with_min_len(par.min_len(512))
-            .map(|(i, (f_ext, f_fric, q_fric, code, steps, apart))| match geo.penetration(x[i] - shift) {
+            .map(|(i, (f_ext, f_fric, q_fric, code, steps, apart))| match penetration(i) {
                 None => {
                     *f_ext = Vector2::zeros();
                     *apart = apart.saturating_add(1);
