@@ -97,6 +97,19 @@ const PRESSURE: f64 = 100e6;
 const SETTLE: u64 = 1000;
 /// Steps measured after the settling.
 const WINDOW: u64 = 2000;
+
+/// The steps a slide measures: `steps` of them from step `start` on (at least
+/// [`SETTLE`], when the load is on).
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    start: u64,
+    steps: u64,
+}
+
+/// The suite's window: the [`WINDOW`] steps after the load is on.
+const STANDARD: Window = Window { start: SETTLE, steps: WINDOW };
+/// A window past the yield transient of the sheared blocks, at a shear of about 0.2.
+const LATE: Window = Window { start: 10 * SETTLE, steps: 5 * WINDOW };
 /// The holder's damping rate times Δt. The holder damps the block's mean velocity (across
 /// the face always, along it while the tool slides) relative to its steady motion: it
 /// stills the block's rigid bounce and does no work once the block moves steadily. At ten
@@ -155,12 +168,12 @@ enum Hold {
 /// by `hold`, the tool sliding at `speed` along the face under Coulomb friction `mu`;
 /// measures over [`WINDOW`] steps after [`SETTLE`].
 fn slide(face: Face, mu: f64, speed: f64, hold: Hold) -> Slide {
-    slide_with(face, mu, speed, hold, 1, &|_, _| {}, BLOCK)
+    slide_with(face, mu, speed, hold, 1, &|_, _| {}, BLOCK, STANDARD)
 }
 
 /// As [`slide`], with the time step divided by `refine` (and `refine` times the steps),
 /// the standard numerical parameters and the contact changed by `numerics`, the block
-/// `block`.
+/// `block`, measured over `window`.
 fn slide_with(
     face: Face,
     mu: f64,
@@ -169,6 +182,7 @@ fn slide_with(
     refine: u64,
     numerics: &dyn Fn(&mut SolidParams, &mut ToolContact),
     block: Block,
+    window: Window,
 ) -> Slide {
     let Block { along, across, plastic, wall } = block;
     let mat = material(plastic);
@@ -213,7 +227,7 @@ fn slide_with(
     let mut solid = Solid::new(p, mat, params);
     solid.dt /= refine as f64;
     let dt = solid.dt;
-    let (settle, steps) = (SETTLE * refine, (SETTLE + WINDOW) * refine);
+    let (settle, start, steps) = (SETTLE * refine, window.start * refine, (window.start + window.steps) * refine);
     // The block is held while the tool slides under it. On a face it rests; on the arc it
     // rolls about the arc's moving centre c + v τ t at ω = −v/R, which keeps its base on
     // the arc and its centre in place: its steady velocity is v t + ω ẑ × (x − c − v τ t).
@@ -235,7 +249,7 @@ fn slide_with(
     let (mut sum_t, mut sum_n) = (0.0, 0.0);
     let mut normals = Vec::new();
     let at_rest = centre(&solid);
-    let mut start = at_rest;
+    let mut at_start = at_rest;
     let mut slip = 0.0;
     let mut failed = None;
     // The tool's force along the face on the part of the block at least its height from
@@ -263,10 +277,10 @@ fn slide_with(
             failed = Some(e.to_string());
             break;
         }
-        if k == settle {
-            start = centre(&solid);
+        if k == start {
+            at_start = centre(&solid);
         }
-        if k > settle {
+        if k > start {
             window_steps += 1;
             let (mut ft, mut fn_) = (0.0, 0.0);
             for i in 0..solid.p.len() {
@@ -298,7 +312,7 @@ fn slide_with(
         friction_ratio: sum_t / sum_n,
         inner_shear_traction: inner_sum / (window_steps.max(1) as f64 * 2.0 * band),
         normal_fluctuation: var.sqrt() / mean,
-        tangential_travel_over_dx: (centre(&solid) - start).dot(&t0) / DX,
+        tangential_travel_over_dx: (centre(&solid) - at_start).dot(&t0) / DX,
         slip_speed: slip / m,
         books: solid.energies().audit(),
         failed,
@@ -333,8 +347,8 @@ impl swarf::solid::ExternalForces for Driver {
 /// A perfectly plastic block of [`SHEARED`]'s length sheared between `driven` layers of
 /// wall particles moving along it at 1 m/s and `held` clamped layers, [`SHEAR_LAYERS`]
 /// free layers between, with no tool face: the shear traction [Pa] on the driven layers
-/// and on the held ones away from the free ends, mean over `window` steps after `start`.
-fn sheared_between(driven: usize, held: usize, start: u64, window: u64) -> (f64, f64) {
+/// and on the held ones away from the free ends, mean over `window`.
+fn sheared_between(driven: usize, held: usize, window: Window) -> (f64, f64) {
     let mat = material(true);
     let rho = mat.elastic.density;
     let (along, layers) = (SHEARED.along, driven + SHEAR_LAYERS + held);
@@ -357,11 +371,11 @@ fn sheared_between(driven: usize, held: usize, start: u64, window: u64) -> (f64,
     let middle = 0.5 * (along - 1) as f64 * DX;
     let band = inner_band(along, layers);
     let (mut on_driven, mut on_held) = (0.0, 0.0);
-    for k in 0..start + window {
+    for k in 0..window.start + window.steps {
         if solid.step_with(&mut drive).is_err() {
             return (f64::NAN, f64::NAN);
         }
-        if k >= start {
+        if k >= window.start {
             for i in 0..solid.p.len() {
                 if (solid.p.x[i].x - middle).abs() < band {
                     let f = solid.pair_force(i).x;
@@ -374,7 +388,7 @@ fn sheared_between(driven: usize, held: usize, start: u64, window: u64) -> (f64,
             }
         }
     }
-    let length = window as f64 * 2.0 * band;
+    let length = window.steps as f64 * 2.0 * band;
     (on_driven / length, on_held / length)
 }
 
@@ -431,10 +445,10 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     // with μ σ_n ten times the shear yield stress k = σ_y/√3: the block shears, and away
     // from its free ends the contact transmits k per unit length of contact.
     let k = material(true).flow.johnson_cook().a / 3f64.sqrt();
-    let capped = |numerics: &dyn Fn(&mut SolidParams, &mut ToolContact), block: Block| {
-        slide_with(Face::Rake, 10.0 * k / PRESSURE, 1.0, Hold::Clamped(HELD), 1, numerics, block)
+    let capped = |numerics: &dyn Fn(&mut SolidParams, &mut ToolContact), block: Block, window: Window| {
+        slide_with(Face::Rake, 10.0 * k / PRESSURE, 1.0, Hold::Clamped(HELD), 1, numerics, block, window)
     };
-    let s = capped(&|_, _| {}, SHEARED);
+    let s = capped(&|_, _| {}, SHEARED, STANDARD);
     check("shear_cap", &s);
     r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
     r.num(case, "shear_cap_k_pa", k);
@@ -445,34 +459,45 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
     // The same block with the kernels completed across the face by wall particles welded
     // to the tool: what the contact transmits once the face no longer cuts them.
-    let s = capped(&|_, _| {}, Block { wall: WALL_LAYERS, ..SHEARED });
+    let welded = Block { wall: WALL_LAYERS, ..SHEARED };
+    let s = capped(&|_, _| {}, welded, STANDARD);
     check("shear_cap_wall", &s);
     r.num(case, "shear_cap_traction_pa_wall", s.inner_shear_traction);
     r.num(case, "shear_cap_rel_error_wall", (s.inner_shear_traction / k - 1.0).abs());
     // No tool face: the block sheared between wall layers that move and clamped layers,
     // three of each (every kernel complete) or one of each (cut as the face cuts them).
-    // The full suite measures past the yield transient, at a shear of about 0.2.
-    let (start, window) = if opts.quick { (SETTLE, WINDOW) } else { (10 * SETTLE, 5 * WINDOW) };
+    // The full suite measures past the yield transient, at a shear of about 0.2, and the
+    // two blocks on the tool there too.
+    let window = if opts.quick { STANDARD } else { LATE };
     for (tag, layers) in [("complete", HELD), ("cut", 1)] {
-        let (driven, held) = sheared_between(layers, layers, start, window);
+        let (driven, held) = sheared_between(layers, layers, window);
         r.num(case, &format!("shear_between_{tag}_rel_error"), (driven / k - 1.0).abs());
         r.num(case, &format!("shear_between_{tag}_held_rel_error"), (held / k - 1.0).abs());
+    }
+    if !opts.quick {
+        for (tag, block) in [("", SHEARED), ("_wall", welded)] {
+            let s = capped(&|_, _| {}, block, LATE);
+            check(&format!("shear_cap{tag}_late"), &s);
+            r.num(case, &format!("shear_cap_rel_error{tag}_late"), (s.inner_shear_traction / k - 1.0).abs());
+        }
     }
     // The same with the hourglass stiffness, which resists that mode, and what the
     // stiffness does to the normal force of the worst slide above and to the books.
     let with_hourglass = |p: &mut SolidParams, _: &mut ToolContact| p.hourglass = HOURGLASS;
-    let s = capped(&with_hourglass, SHEARED);
+    let s = capped(&with_hourglass, SHEARED, STANDARD);
     check("shear_cap_hourglass", &s);
     r.num(case, "shear_cap_rel_error_hourglass", (s.inner_shear_traction / k - 1.0).abs());
     let (face, mu, v) = (Face::Edge, mus[mus.len() - 1], speeds[speeds.len() - 1]);
-    let s = slide_with(face, mu, v, Hold::Load(1.0), 1, &with_hourglass, BLOCK);
+    let s = slide_with(face, mu, v, Hold::Load(1.0), 1, &with_hourglass, BLOCK, STANDARD);
     check("fluctuation_hourglass", &s);
     r.num(case, "normal_force_fluctuation_hourglass", s.normal_fluctuation);
     r.num(case, "friction_ratio_rel_error_hourglass", (s.friction_ratio / mu - 1.0).abs());
     r.expect(case, "stable", stable, true);
     // The books of a frictionless slide without XSPH: the tool and the load's work against
     // the kinetic, elastic, viscous and spring lines, at Δt and Δt/2.
-    let books = |refine| slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, &|p, _| p.xsph = 0.0, BLOCK).books;
+    let books = |refine| {
+        slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), refine, &|p, _| p.xsph = 0.0, BLOCK, STANDARD).books
+    };
     let (coarse, fine) = (books(1), books(2));
     r.num(case, "books_work_j_per_m", coarse.work);
     r.num(case, "books_contact_spring_j_per_m", coarse.contact_spring);
@@ -483,7 +508,7 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     // The books close but for the time integration's error, of second order in Δt.
     r.above(case, "mechanical_residual_order_in_dt", ratio.abs().log2(), 1.5);
     let hourglass = |p: &mut SolidParams, _: &mut ToolContact| (p.xsph, p.hourglass) = (0.0, HOURGLASS);
-    let books = slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), 1, &hourglass, BLOCK).books;
+    let books = slide_with(Face::Rake, 0.0, 10.0, Hold::Load(0.0), 1, &hourglass, BLOCK, STANDARD).books;
     r.num(case, "mechanical_residual_rel_hourglass", books.residual_rel());
     r.num(case, "books_hourglass_rel", books.hourglass / books.work);
     if !opts.quick {
@@ -493,7 +518,7 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
         for (tag, zeta) in [("", 0.0), ("_damped", 1.0)] {
             for mu in [0.35, 1.0] {
                 let damped = |_: &mut SolidParams, c: &mut ToolContact| c.damping = zeta;
-                let s = slide_with(Face::Rake, mu, 10.0, Hold::Load(1.0), 1, &damped, LONG_BLOCK);
+                let s = slide_with(Face::Rake, mu, 10.0, Hold::Load(1.0), 1, &damped, LONG_BLOCK, STANDARD);
                 if let Some(e) = &s.failed {
                     eprintln!("{case} long{tag}_mu{mu}: {e}");
                 }
