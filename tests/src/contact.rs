@@ -471,7 +471,13 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     let window = if opts.quick { STANDARD } else { LATE };
     for (tag, layers) in [("complete", HELD), ("cut", 1)] {
         let (driven, held) = sheared_between(layers, layers, window);
-        r.num(case, &format!("shear_between_{tag}_rel_error"), (driven / k - 1.0).abs());
+        let name = format!("shear_between_{tag}_rel_error");
+        if tag == "complete" && !opts.quick {
+            // Past the transient the bulk carries its flow stress.
+            r.below(case, &name, (driven / k - 1.0).abs(), 0.05);
+        } else {
+            r.num(case, &name, (driven / k - 1.0).abs());
+        }
         r.num(case, &format!("shear_between_{tag}_held_rel_error"), (held / k - 1.0).abs());
     }
     if !opts.quick {
