@@ -7,9 +7,8 @@
 use nalgebra::Vector2;
 use swarf::Particles;
 use swarf::particles::flags;
-use swarf::solid::{HOURGLASS, Solid, SolidParams};
+use swarf::solid::{HOURGLASS, MovingBody, Solid, SolidParams};
 use swarf::tool::{ToolContact, ToolGeometry};
-use swarf_kernel::Par;
 use swarf_material::{Coulomb, Friction, presets};
 
 use crate::{Options, Report};
@@ -329,21 +328,6 @@ fn inner_band(along: usize, layers: usize) -> f64 {
     (half + 0.5).round() * DX
 }
 
-/// Moves the wall particles at `velocity`, with no other force.
-struct Driver {
-    velocity: Vector2<f64>,
-}
-
-impl swarf::solid::ExternalForces for Driver {
-    fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles, _: Par) {
-        state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
-        state.f_fric.iter_mut().for_each(|f| *f = Vector2::zeros());
-    }
-    fn body_velocity(&self) -> Vector2<f64> {
-        self.velocity
-    }
-}
-
 /// A perfectly plastic block of [`SHEARED`]'s length sheared between `driven` layers of
 /// wall particles moving along it at 1 m/s and `held` clamped layers, [`SHEAR_LAYERS`]
 /// free layers between, with no tool face: the shear traction [Pa] on the driven layers
@@ -367,7 +351,7 @@ fn sheared_between(driven: usize, held: usize, window: Window) -> (f64, f64) {
     params.plasticity = true;
     params.speed_ref = 1.0;
     let mut solid = Solid::new(p, mat, params);
-    let mut drive = Driver { velocity: Vector2::new(1.0, 0.0) };
+    let mut drive = MovingBody(Vector2::new(1.0, 0.0));
     let middle = 0.5 * (along - 1) as f64 * DX;
     let band = inner_band(along, layers);
     let (mut on_driven, mut on_held) = (0.0, 0.0);

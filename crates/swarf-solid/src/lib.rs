@@ -12,6 +12,7 @@ pub mod thermal;
 
 pub use particles::Particles;
 pub use solid::{
-    Energies, ExternalForces, MechanicalAudit, NoForces, PhaseTimes, Solid, SolidParams, StepError, StepInfo,
+    Energies, ExternalForces, MechanicalAudit, MovingBody, NoForces, PhaseTimes, Solid, SolidParams, StepError,
+    StepInfo,
 };
 pub use thermal::{RigidBody, Thermal, ThermalAudit, ThermalSetup};

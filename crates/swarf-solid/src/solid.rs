@@ -403,6 +403,19 @@ impl ExternalForces for NoForces {
     }
 }
 
+/// No external forces, from a body moving at this velocity [m s⁻¹]: the wall particles
+/// (`flags::WALL`) move with it.
+pub struct MovingBody(pub Vector2<f64>);
+
+impl ExternalForces for MovingBody {
+    fn apply(&mut self, t: f64, dt: f64, x: &[Vector2<f64>], v: &[Vector2<f64>], state: &mut Particles, par: Par) {
+        NoForces.apply(t, dt, x, v, state, par);
+    }
+    fn body_velocity(&self) -> Vector2<f64> {
+        self.0
+    }
+}
+
 /// The rates of one particle, from the one pass over its neighbours.
 #[derive(Clone, Copy, Debug, Default)]
 struct Rates {
@@ -1818,19 +1831,6 @@ mod tests {
         }
     }
 
-    /// Moves the wall particles at its velocity and exerts no force.
-    struct Drive(Vector2<f64>);
-
-    impl ExternalForces for Drive {
-        fn apply(&mut self, _: f64, _: f64, _: &[Vector2<f64>], _: &[Vector2<f64>], state: &mut Particles, _: Par) {
-            state.f_ext.iter_mut().for_each(|f| *f = Vector2::zeros());
-            state.f_fric.iter_mut().for_each(|f| *f = Vector2::zeros());
-        }
-        fn body_velocity(&self) -> Vector2<f64> {
-            self.0
-        }
-    }
-
     /// An elastic block sheared between three layers of wall particles moving along it and
     /// three clamped layers: the walls keep the body's motion, the pair forces still sum
     /// to zero over all particles (what the walls feel is what the block feels, reversed),
@@ -1854,7 +1854,7 @@ mod tests {
         params.plasticity = false;
         let mut solid = Solid::new(p, mat, params);
         let v = Vector2::new(1.0, 0.0);
-        let mut drive = Drive(v);
+        let mut drive = MovingBody(v);
         for _ in 0..1000 {
             solid.step_with(&mut drive).unwrap();
         }
