@@ -215,8 +215,7 @@ fn slide_with(
             }
         }
     }
-    let is_wall: Vec<bool> = p.flags.iter().map(|f| f & flags::WALL != 0).collect();
-    let mass: f64 = (0..p.len()).filter(|&i| !is_wall[i]).map(|i| p.mass[i]).sum();
+    let mass: f64 = (0..p.len()).filter(|&i| p.flags[i] & flags::WALL == 0).map(|i| p.mass[i]).sum();
     let g_n = PRESSURE * along as f64 * DX / mass;
     let mut params = SolidParams::standard(DX);
     params.plasticity = plastic;
@@ -377,7 +376,7 @@ fn sheared_between(driven: usize, held: usize, window: Window) -> (f64, f64) {
 }
 
 /// Free layers of the block of [`sheared_between`], as many as [`SHEARED`] has.
-const SHEAR_LAYERS: usize = 7;
+const SHEAR_LAYERS: usize = SHEARED.across - HELD;
 
 /// Friction against its law on the rake face, the flank face and the edge arc; a block
 /// held below the limit; the normal force while sliding; a plastic block whose friction
