@@ -720,6 +720,33 @@ impl<const D: usize> NeighbourSearch<D> {
         for_each_with_buffer(items, par, ShortRow::new, one);
     }
 
+    /// `f` of row i as [`visit_rows`](Self::visit_rows) passes it, formed in a buffer of
+    /// its own: for a pass over a few particles. Call [`prepare`](Self::prepare) with the
+    /// same `x` first.
+    pub fn with_row<K: LaneKernel<D>, R>(
+        &self,
+        x: &[Vector<D>],
+        kernel: &K,
+        i: usize,
+        f: impl FnOnce(Row<'_>) -> R,
+    ) -> R {
+        assert_eq!(x.len(), self.x_ref.len(), "positions of another particle set than the candidates'");
+        let r2 = self.radius * self.radius;
+        let r = &self.cand[self.cand_offsets[i]..self.cand_offsets[i + 1]];
+        let keep = |_: usize, _: usize| true;
+        if r.len() <= SHORT {
+            let mut buf = ShortRow::new();
+            let m = kept_mask(x, i, r, r2, &keep);
+            f(form_masked(x, i, r, m, kernel, 0, &mut buf))
+        } else {
+            LONG_ROW.with_borrow_mut(|long| {
+                long.clear();
+                form_long(x, i, r, r2, &keep, kernel, 0, |p| long.push(p));
+                f(long.row())
+            })
+        }
+    }
+
     /// As [`visit_rows`](Self::visit_rows) without the kernel: `visit(i, kept_i, &mut
     /// items[i])` sees the indices of the pairs that `visit_rows` would pass as row i, in
     /// the same order and padded the same way. Call [`prepare`](Self::prepare) with the

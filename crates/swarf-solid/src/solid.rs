@@ -70,6 +70,10 @@ pub struct SolidParams {
     pub domain_max: Vector2<f64>,
     /// Allowed density range, as fractions of ρ0.
     pub density_bounds: (f64, f64),
+    /// Complete along the face the kernels that the external body's face cuts, with the
+    /// mirror image of each particle behind the contacts (`docs/model.md`, "Contact and
+    /// friction").
+    pub contact_completion: bool,
 }
 
 impl SolidParams {
@@ -101,6 +105,7 @@ impl SolidParams {
             domain_min: Vector2::repeat(f64::NEG_INFINITY),
             domain_max: Vector2::repeat(f64::INFINITY),
             density_bounds: (0.5, 2.0),
+            contact_completion: true,
         }
     }
 
@@ -456,6 +461,14 @@ impl Rates {
     }
 }
 
+/// Whether the external forces push particle `i` (a normal force f_ext − f_fric ≠ 0; a
+/// particle apart keeps its friction force as memory with f_ext = 0), wall and clamped
+/// particles aside.
+#[inline]
+fn is_pushed(p: &Particles, i: usize) -> bool {
+    p.f_ext[i] != Vector2::zeros() && p.f_ext[i] != p.f_fric[i] && p.flags[i] & (flags::WALL | flags::CLAMPED) == 0
+}
+
 /// What the pair pass reads of a neighbour at the half step, in one record of 96 bytes
 /// aligned to 32, so that each of its three rows of four lies within one cache line: the
 /// terms of the momentum equation, formed by the predictor, and copies of the half-step
@@ -680,6 +693,14 @@ pub struct Solid {
     /// The velocity of the external body over the current step [m s⁻¹], which the wall
     /// particles move with.
     wall_velocity: Vector2<f64>,
+    /// The contacts of the current step (particles with a normal external force), for
+    /// the contact completion.
+    contacts: Vec<u32>,
+    /// Per particle, whether it lies behind a contact (in `near_list`), for the contact
+    /// completion.
+    near: Vec<bool>,
+    /// The particles behind the contacts, for the contact completion.
+    near_list: Vec<u32>,
 }
 
 impl Solid {
@@ -698,6 +719,9 @@ impl Solid {
             w_dx: kernel.w(params.dx),
             has_wall: p.flags.iter().any(|f| f & flags::WALL != 0),
             wall_velocity: Vector2::zeros(),
+            contacts: Vec::with_capacity(n),
+            near: vec![false; n],
+            near_list: Vec::with_capacity(n),
             kernel,
             nl: NeighbourList::new(),
             nl_fresh: false,
@@ -814,6 +838,9 @@ impl Solid {
             // Derived from the particles' flags, and set from the body at each step.
             has_wall: _,
             wall_velocity: _,
+            contacts: _,
+            near: _,
+            near_list: _,
         } = self;
         w.u64(p.len() as u64);
         p.save(w);
@@ -1041,8 +1068,12 @@ impl Solid {
                 }
             }
         }
+        let complete = self.params.contact_completion && self.collect_contacts();
         lap(clock, &mut self.times.contact);
         let rebuilt = self.pair_pass(store);
+        if complete {
+            self.complete_contact_kernels();
+        }
         if hourglass {
             self.hourglass_pass();
         }
@@ -1093,6 +1124,97 @@ impl Solid {
                 out.f_next = fitted_gradient(a, b).unwrap_or(fi);
             },
         );
+    }
+
+    /// The contacts of this step into `contacts`, in index order: the particles the
+    /// external forces push (f_ext − f_fric ≠ 0). Returns whether there are any.
+    fn collect_contacts(&mut self) -> bool {
+        let p = &self.p;
+        self.contacts.clear();
+        for i in 0..p.len() {
+            if is_pushed(p, i) {
+                self.contacts.push(i as u32);
+            }
+        }
+        !self.contacts.is_empty()
+    }
+
+    /// The contact completion, after the pair pass (`docs/model.md`, "Contact and
+    /// friction"). A particle k near the face but not touching it has a kernel the face
+    /// cuts: the particles missing beyond the face would add, along the face normal n
+    /// (the contacts' normals, kernel-weighted), Γ′ = −n (n · Γ_k) to Γ_k = Σ_j m_j ∇W_kj.
+    /// They are taken as k's mirror image through the contacts: k's stress, and the
+    /// velocity 2 v̄_c − v_k (v̄_c the contacts' velocity, weighted by W_kc). Along the
+    /// face, that adds the force F_k = 2 m_k (A_k · Γ′)_t (A = σ/ρ²) to k and takes it
+    /// from the contacts in proportion to W_kc, and adds δL_k = (2 n · Γ_k / ρ_k)
+    /// (v_k − v̄_c)_t ⊗ n to k's velocity gradient. The forces sum to zero and the
+    /// stress power of δL_k is minus the work of F_k, so energy is conserved.
+    fn complete_contact_kernels(&mut self) {
+        let (p, terms, xh, search, kernel) = (&self.p, &self.terms, &self.xh, &self.search, &self.kernel);
+        let (g_mod, rho0) = (self.material.elastic.shear_modulus(), self.material.elastic.density);
+        let (near, near_list, rates) = (&mut self.near, &mut self.near_list, &mut self.rates);
+        // The particles behind the contacts, in the order the contacts' rows meet them.
+        // They are few (a layer or two along the contact), so the pass runs in one
+        // thread, in that order, and its sums are the same on any number of threads.
+        near_list.clear();
+        for &c in &self.contacts {
+            search.with_row(xh, kernel, c as usize, |row| {
+                for pr in row.pairs() {
+                    let k = pr.j();
+                    if !near[k] && !is_pushed(p, k) && p.flags[k] & (flags::WALL | flags::CLAMPED) == 0 {
+                        near[k] = true;
+                        near_list.push(k as u32);
+                    }
+                }
+            });
+        }
+        for &k in near_list.iter() {
+            let k = k as usize;
+            near[k] = false;
+            let tk = &terms[k];
+            search.with_row(xh, kernel, k, |row| {
+                let (mut gamma, mut nsum, mut vsum, mut wsum) =
+                    (Vector2::zeros(), Vector2::zeros(), Vector2::zeros(), 0.0);
+                for pr in row.pairs() {
+                    let j = pr.j();
+                    gamma += (xh[j] - xh[k]) * (pr.f * p.mass[j]);
+                    if is_pushed(p, j) {
+                        let f_n = p.f_ext[j] - p.f_fric[j];
+                        nsum += f_n * (pr.w / f_n.norm());
+                        vsum += terms[j].v() * pr.w;
+                        wsum += pr.w;
+                    }
+                }
+                let norm = nsum.norm();
+                if wsum == 0.0 || norm == 0.0 {
+                    return;
+                }
+                let n = nsum / norm;
+                let g = n.dot(&gamma);
+                if g <= 0.0 {
+                    return;
+                }
+                let a = tk.a();
+                // The shear part of the traction: the contact's normal force is the penalty's.
+                let an = Vector2::new(a[0] * n.x + a[2] * n.y, a[2] * n.x + a[1] * n.y);
+                let force = (an - n * n.dot(&an)) * (-2.0 * p.mass[k] * g);
+                let dv = tk.v() - vsum / wsum;
+                let dv_t = (dv - n * n.dot(&dv)) * (2.0 * g / tk.rho());
+                let dl = [[dv_t.x * n.x, dv_t.x * n.y], [dv_t.y * n.x, dv_t.y * n.y]];
+                // The rate is linear in L at the given stress, and δL has no trace: the
+                // pressure drops out of the stress rebuilt from A.
+                let rho2 = tk.rho() * tk.rho();
+                let s = Deviator { xx: a[0] * rho2, yy: a[1] * rho2, zz: 0.0, xy: a[2] * rho2 };
+                rates[k].ds = rates[k].ds.add_scaled(&s.jaumann_rate(dl, g_mod, rho0 / tk.rho()), 1.0);
+                rates[k].dv += force / p.mass[k];
+                for pr in row.pairs() {
+                    let c = pr.j();
+                    if is_pushed(p, c) {
+                        rates[c].dv -= force * (pr.w / (wsum * p.mass[c]));
+                    }
+                }
+            });
+        }
     }
 
     fn pair_pass(&mut self, store: bool) -> bool {
@@ -1877,5 +1999,59 @@ mod tests {
         assert!(books.work > 0.0);
         let rel = books.residual_rel();
         assert!(rel.abs() < 1e-5, "residual {rel:e} of the work {:e} J/m", books.work);
+    }
+
+    /// A face pushing the first layer of particles (y < Δx/2) along +y.
+    struct Face(f64);
+
+    impl ExternalForces for Face {
+        fn apply(&mut self, _: f64, _: f64, x: &[Vector2<f64>], _: &[Vector2<f64>], p: &mut Particles, _: Par) {
+            for i in 0..p.len() {
+                p.f_ext[i] = if x[i].y < 0.5 * self.0 { Vector2::new(0.0, 1.0) } else { Vector2::zeros() };
+                p.f_fric[i] = Vector2::zeros();
+            }
+        }
+    }
+
+    /// A block at rest under a uniform shear stress on a face: the pair forces on the
+    /// second layer have a boundary term along the face that the completion removes, and
+    /// the first layer carries it instead; the forces sum to the same.
+    #[test]
+    fn contact_completion_removes_the_boundary_term_of_the_second_layer() {
+        let mat = swarf_material::presets::ti6al4v();
+        let dx = 7.5e-6;
+        let (along, layers, shear) = (24, 8, 100e6);
+        let forces = |complete: bool| {
+            let mut p = Particles::default();
+            p.add_lattice(Vector2::zeros(), [along, layers], dx, mat.elastic.density, 300.0, |_| true);
+            for s in p.s.iter_mut() {
+                s.xy = shear;
+            }
+            let mut params = SolidParams::standard(dx);
+            (params.plasticity, params.contact_completion, params.xsph) = (false, complete, 0.0);
+            // A step so short that the half-step stress is the initial one.
+            params.dt_max = 1e-15;
+            let mut solid = Solid::new(p, mat, params);
+            solid.step_with(&mut Face(dx)).unwrap();
+            // Mean force along the face per particle of each of the first three layers,
+            // away from the block's ends.
+            let mut per_layer = [0.0; 3];
+            for i in 0..solid.p.len() {
+                let (a, b) = ((solid.p.x[i].x / dx).round() as usize, (solid.p.x[i].y / dx).round() as usize);
+                if b < 3 && (4..along - 4).contains(&a) {
+                    per_layer[b] += solid.pair_force(i).x / (along - 8) as f64;
+                }
+            }
+            per_layer
+        };
+        let (cut, completed) = (forces(false), forces(true));
+        // The traction on a column, σ_xy Δx (one particle of each layer per column).
+        let traction = shear * dx;
+        assert!(cut[1].abs() > 0.1 * traction, "{cut:?} against {traction:e}");
+        assert!(completed[1].abs() < 1e-6 * traction, "{completed:?} against {traction:e}");
+        // The first layer carries σ_xy Δx to within the lattice's kernel sums (0.7 %).
+        assert!((completed[0] / traction - 1.0).abs() < 0.01, "{completed:?} against {traction:e}");
+        let (sum_cut, sum_completed) = (cut.iter().sum::<f64>(), completed.iter().sum::<f64>());
+        assert!((sum_cut - sum_completed).abs() < 1e-9 * traction, "{sum_cut:e} against {sum_completed:e}");
     }
 }
