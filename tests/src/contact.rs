@@ -449,7 +449,7 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     r.num(case, "shear_cap_rel_error_uncompleted", (s.inner_shear_traction / k - 1.0).abs());
     r.num(case, "shear_cap_mechanical_residual_rel_uncompleted", s.books.residual_rel());
     // The same block with the kernels completed across the face by wall particles welded
-    // to the tool: what the contact transmits once the face no longer cuts them.
+    // to the tool (the completion then finds them complete: Γ has no part along n).
     let welded = Block { wall: WALL_LAYERS, ..SHEARED };
     let s = capped(&|_, _| {}, welded, STANDARD);
     check("shear_cap_wall", &s);
@@ -484,8 +484,8 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
             r.num(case, &format!("shear_cap_traction_over_k{tag}_late"), s.inner_shear_traction / k);
         }
     }
-    // The same with the hourglass stiffness, which resists that mode, and what the
-    // stiffness does to the normal force of the worst slide above and to the books.
+    // The same with the hourglass stiffness as well, which resists that mode, and what
+    // the stiffness does to the normal force of the worst slide above and to the books.
     let with_hourglass = |p: &mut SolidParams, _: &mut ToolContact| p.hourglass = HOURGLASS;
     let s = capped(&with_hourglass, SHEARED, STANDARD);
     check("shear_cap_hourglass", &s);
