@@ -435,21 +435,22 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     check("shear_cap", &s);
     r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
     r.num(case, "shear_cap_k_pa", k);
-    r.below(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs(), 0.05);
-    // The books of the sheared block, with the completion and without it below
-    // (docs/verification.md, "Shear cap").
+    // The target is 5 %, not met by the contact as every case runs it: the tool's face
+    // cuts the kernels of the two layers next to it, and the pair forces of those cut
+    // kernels drive the block's odd and even layers to slide through each other unseen by
+    // the SPH velocity gradient (a zero-energy mode); so reported (docs/verification.md,
+    // "Shear cap").
+    r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
     r.num(case, "shear_cap_mechanical_residual_rel", s.books.residual_rel());
-    // Without the contact completion the face cuts the kernels of the two layers next to
-    // it, and the pair forces of those cut kernels drive the block's odd and even layers
-    // to slide through each other unseen by the SPH velocity gradient (a zero-energy
-    // mode): reported (docs/verification.md, "Shear cap").
-    let uncompleted = |p: &mut SolidParams, _: &mut ToolContact| p.contact_completion = false;
-    let s = capped(&uncompleted, SHEARED, STANDARD);
-    check("shear_cap_uncompleted", &s);
-    r.num(case, "shear_cap_rel_error_uncompleted", (s.inner_shear_traction / k - 1.0).abs());
-    r.num(case, "shear_cap_mechanical_residual_rel_uncompleted", s.books.residual_rel());
+    // With the contact completion, which completes those kernels along the face (off in
+    // every case: in the cut it carries more than the chip's strength allows, see there).
+    let completed = |p: &mut SolidParams, _: &mut ToolContact| p.contact_completion = true;
+    let s = capped(&completed, SHEARED, STANDARD);
+    check("shear_cap_completed", &s);
+    r.below(case, "shear_cap_rel_error_completed", (s.inner_shear_traction / k - 1.0).abs(), 0.05);
+    r.num(case, "shear_cap_mechanical_residual_rel_completed", s.books.residual_rel());
     // The same block with the kernels completed across the face by wall particles welded
-    // to the tool (the completion then finds them complete: Γ has no part along n).
+    // to the tool.
     let welded = Block { wall: WALL_LAYERS, ..SHEARED };
     let s = capped(&|_, _| {}, welded, STANDARD);
     check("shear_cap_wall", &s);
@@ -472,11 +473,11 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
         r.num(case, &format!("shear_between_{tag}_held_rel_error"), (held / k - 1.0).abs());
     }
     if !opts.quick {
-        let completed = |_: &mut SolidParams, _: &mut ToolContact| {};
+        let production = |_: &mut SolidParams, _: &mut ToolContact| {};
         for (tag, block, numerics) in [
-            ("", SHEARED, &completed as &dyn Fn(&mut SolidParams, &mut ToolContact)),
-            ("_uncompleted", SHEARED, &uncompleted),
-            ("_wall", welded, &completed),
+            ("", SHEARED, &production as &dyn Fn(&mut SolidParams, &mut ToolContact)),
+            ("_completed", SHEARED, &completed),
+            ("_wall", welded, &production),
         ] {
             let s = capped(numerics, block, LATE);
             check(&format!("shear_cap{tag}_late"), &s);
@@ -484,8 +485,8 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
             r.num(case, &format!("shear_cap_traction_over_k{tag}_late"), s.inner_shear_traction / k);
         }
     }
-    // The same with the hourglass stiffness as well, which resists that mode, and what
-    // the stiffness does to the normal force of the worst slide above and to the books.
+    // The same with the hourglass stiffness, which resists that mode, and what the
+    // stiffness does to the normal force of the worst slide above and to the books.
     let with_hourglass = |p: &mut SolidParams, _: &mut ToolContact| p.hourglass = HOURGLASS;
     let s = capped(&with_hourglass, SHEARED, STANDARD);
     check("shear_cap_hourglass", &s);

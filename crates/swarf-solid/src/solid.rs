@@ -72,7 +72,7 @@ pub struct SolidParams {
     pub density_bounds: (f64, f64),
     /// Complete along the face the kernels that the external body's face cuts, with the
     /// mirror image of each particle behind the contacts (`docs/model.md`, "Contact and
-    /// friction").
+    /// friction"); off in every case.
     pub contact_completion: bool,
 }
 
@@ -82,7 +82,7 @@ impl SolidParams {
     /// ε_A = [`ARTIFICIAL_STRESS`]), ε_X = 0.5, no hourglass stiffness (α_HG = 0; renewed
     /// every [`HOURGLASS_RENEWAL`] steps where it is switched on), C_cfl = 0.25,
     /// Δt_max = 5e-10 s for Δx ≤ 8 µm and 1e-9 s above, density within [0.5, 2] ρ0, an
-    /// unbounded domain.
+    /// unbounded domain, no contact completion.
     pub fn standard(dx: f64) -> Self {
         Self {
             dx,
@@ -105,7 +105,7 @@ impl SolidParams {
             domain_min: Vector2::repeat(f64::NEG_INFINITY),
             domain_max: Vector2::repeat(f64::INFINITY),
             density_bounds: (0.5, 2.0),
-            contact_completion: true,
+            contact_completion: false,
         }
     }
 
