@@ -943,6 +943,9 @@ impl Solid {
         let n = self.p.len();
         self.p.heap_bytes()
             + self.nl.heap_bytes()
+            + self.contacts.capacity() * size_of::<u32>()
+            + self.near_list.capacity() * size_of::<u32>()
+            + self.near.capacity() * size_of::<bool>()
             + n * (size_of::<f64>() * 3
                 + 2 * size_of::<Vector2<f64>>()
                 + size_of::<u8>()
