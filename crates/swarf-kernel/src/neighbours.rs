@@ -701,22 +701,8 @@ impl<const D: usize> NeighbourSearch<D> {
         let n = x.len();
         assert_eq!(n, self.x_ref.len(), "positions of another particle set than the candidates'");
         assert_eq!(items.len(), n, "one item per particle");
-        let r2 = self.radius * self.radius;
-        let (cand, offs) = (&self.cand, &self.cand_offsets);
-        let keep = |_: usize, _: usize| true;
-        let one = |buf: &mut ShortRow, i: usize, item: &mut U| {
-            let r = &cand[offs[i]..offs[i + 1]];
-            if r.len() <= SHORT {
-                let m = kept_mask(x, i, r, r2, &keep);
-                visit(i, form_masked(x, i, r, m, kernel, 0, buf), item);
-            } else {
-                LONG_ROW.with_borrow_mut(|long| {
-                    long.clear();
-                    form_long(x, i, r, r2, &keep, kernel, 0, |p| long.push(p));
-                    visit(i, long.row(), item);
-                });
-            }
-        };
+        let one =
+            |buf: &mut ShortRow, i: usize, item: &mut U| self.form_row(x, kernel, i, buf, |row| visit(i, row, item));
         for_each_with_buffer(items, par, ShortRow::new, one);
     }
 
@@ -731,13 +717,26 @@ impl<const D: usize> NeighbourSearch<D> {
         f: impl FnOnce(Row<'_>) -> R,
     ) -> R {
         assert_eq!(x.len(), self.x_ref.len(), "positions of another particle set than the candidates'");
+        self.form_row(x, kernel, i, &mut ShortRow::new(), f)
+    }
+
+    /// `f` of row i formed from the candidates: in `buf` when the row is short, in the
+    /// thread's long buffer otherwise.
+    #[inline]
+    fn form_row<K: LaneKernel<D>, R>(
+        &self,
+        x: &[Vector<D>],
+        kernel: &K,
+        i: usize,
+        buf: &mut ShortRow,
+        f: impl FnOnce(Row<'_>) -> R,
+    ) -> R {
         let r2 = self.radius * self.radius;
         let r = &self.cand[self.cand_offsets[i]..self.cand_offsets[i + 1]];
         let keep = |_: usize, _: usize| true;
         if r.len() <= SHORT {
-            let mut buf = ShortRow::new();
             let m = kept_mask(x, i, r, r2, &keep);
-            f(form_masked(x, i, r, m, kernel, 0, &mut buf))
+            f(form_masked(x, i, r, m, kernel, 0, buf))
         } else {
             LONG_ROW.with_borrow_mut(|long| {
                 long.clear();
