@@ -435,20 +435,19 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
     check("shear_cap", &s);
     r.num(case, "shear_cap_traction_pa", s.inner_shear_traction);
     r.num(case, "shear_cap_k_pa", k);
-    // The target is 5 %, not met by the contact as every case runs it: the tool's face
-    // cuts the kernels of the two layers next to it, and the pair forces of those cut
-    // kernels drive the block's odd and even layers to slide through each other unseen by
-    // the SPH velocity gradient (a zero-energy mode); so reported (docs/verification.md,
-    // "Shear cap").
-    r.num(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs());
+    // The tool's face cuts the kernels of the layers next to it; the contact completion
+    // completes them along the face (docs/model.md, "Contact and friction").
+    r.below(case, "shear_cap_rel_error", (s.inner_shear_traction / k - 1.0).abs(), 0.05);
     r.num(case, "shear_cap_mechanical_residual_rel", s.books.residual_rel());
-    // With the contact completion, which completes those kernels along the face (off in
-    // every case: in the cut it carries more than the chip's strength allows, see there).
-    let completed = |p: &mut SolidParams, _: &mut ToolContact| p.contact_completion = true;
-    let s = capped(&completed, SHEARED, STANDARD);
-    check("shear_cap_completed", &s);
-    r.below(case, "shear_cap_rel_error_completed", (s.inner_shear_traction / k - 1.0).abs(), 0.05);
-    r.num(case, "shear_cap_mechanical_residual_rel_completed", s.books.residual_rel());
+    // Without the completion the pair forces of the cut kernels drive the block's odd
+    // and even layers to slide through each other unseen by the SPH velocity gradient (a
+    // zero-energy mode), and the face carries well below k (docs/verification.md, "Shear
+    // cap").
+    let uncompleted = |p: &mut SolidParams, _: &mut ToolContact| p.contact_completion = false;
+    let s = capped(&uncompleted, SHEARED, STANDARD);
+    check("shear_cap_uncompleted", &s);
+    r.num(case, "shear_cap_rel_error_uncompleted", (s.inner_shear_traction / k - 1.0).abs());
+    r.num(case, "shear_cap_mechanical_residual_rel_uncompleted", s.books.residual_rel());
     // The same block with the kernels completed across the face by wall particles welded
     // to the tool.
     let welded = Block { wall: WALL_LAYERS, ..SHEARED };
@@ -476,7 +475,7 @@ pub fn contact_sliding(opts: &Options, r: &mut Report) {
         let production = |_: &mut SolidParams, _: &mut ToolContact| {};
         for (tag, block, numerics) in [
             ("", SHEARED, &production as &dyn Fn(&mut SolidParams, &mut ToolContact)),
-            ("_completed", SHEARED, &completed),
+            ("_uncompleted", SHEARED, &uncompleted),
             ("_wall", welded, &production),
         ] {
             let s = capped(numerics, block, LATE);

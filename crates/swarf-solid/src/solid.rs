@@ -72,7 +72,7 @@ pub struct SolidParams {
     pub density_bounds: (f64, f64),
     /// Complete along the face the kernels that the external body's face cuts, with the
     /// mirror image of each particle behind the contacts (`docs/model.md`, "Contact and
-    /// friction"); off in every case.
+    /// friction"); on in every case.
     pub contact_completion: bool,
 }
 
@@ -82,7 +82,7 @@ impl SolidParams {
     /// ε_A = [`ARTIFICIAL_STRESS`]), ε_X = 0.5, no hourglass stiffness (α_HG = 0; renewed
     /// every [`HOURGLASS_RENEWAL`] steps where it is switched on), C_cfl = 0.25,
     /// Δt_max = 5e-10 s for Δx ≤ 8 µm and 1e-9 s above, density within [0.5, 2] ρ0, an
-    /// unbounded domain, no contact completion.
+    /// unbounded domain, the contact completion on.
     pub fn standard(dx: f64) -> Self {
         Self {
             dx,
@@ -105,7 +105,7 @@ impl SolidParams {
             domain_min: Vector2::repeat(f64::NEG_INFINITY),
             domain_max: Vector2::repeat(f64::INFINITY),
             density_bounds: (0.5, 2.0),
-            contact_completion: false,
+            contact_completion: true,
         }
     }
 
@@ -467,6 +467,18 @@ impl Rates {
 #[inline]
 fn is_pushed(p: &Particles, i: usize) -> bool {
     p.f_ext[i] != Vector2::zeros() && p.f_ext[i] != p.f_fric[i] && p.flags[i] & (flags::WALL | flags::CLAMPED) == 0
+}
+
+/// The weight of the contact completion for a particle `depth` particle widths behind
+/// the mean of its contacts (along their normal), the kernel reaching `reach` widths: 0 in
+/// the contacts' own layer (depth ≤ ¼), 1 from the second layer (depth ≥ ¾) to the
+/// farthest whose kernel the face cuts (depth ≤ reach − ½, the face lying half a width
+/// beyond the contacts), 0 a width beyond, linear in between.
+#[inline]
+fn behind_contacts(depth: f64, reach: f64) -> f64 {
+    let inner = (2.0 * (depth - 0.25)).clamp(0.0, 1.0);
+    let outer = (reach + 0.5 - depth).clamp(0.0, 1.0);
+    inner.min(outer)
 }
 
 /// What the pair pass reads of a neighbour at the half step, in one record of 96 bytes
@@ -1150,11 +1162,13 @@ impl Solid {
     /// velocity 2 v̄_c − v_k (v̄_c the contacts' velocity, weighted by W_kc). Along the
     /// face, that adds the force F_k = 2 m_k (A_k · Γ′)_t (A = σ/ρ²) to k and takes it
     /// from the contacts in proportion to W_kc, and adds δL_k = (2 n · Γ_k / ρ_k)
-    /// (v_k − v̄_c)_t ⊗ n to k's velocity gradient. The forces sum to zero and the
-    /// stress power of δL_k is minus the work of F_k, so energy is conserved.
+    /// (v_k − v̄_c)_t ⊗ n to k's velocity gradient, both times the weight of
+    /// [`behind_contacts`]. The forces sum to zero and the stress power of δL_k is minus
+    /// the work of F_k, so energy is conserved.
     fn complete_contact_kernels(&mut self) {
         let (p, terms, xh, search, kernel) = (&self.p, &self.terms, &self.xh, &self.search, &self.kernel);
         let (g_mod, rho0) = (self.material.elastic.shear_modulus(), self.material.elastic.density);
+        let reach = self.kernel.support_radius();
         let (near, near_list, rates) = (&mut self.near, &mut self.near_list, &mut self.rates);
         // The particles behind the contacts, in the order the contacts' rows meet them.
         // They are few (a layer or two along the contact), so the pass runs in one
@@ -1176,8 +1190,8 @@ impl Solid {
             near[k] = false;
             let tk = &terms[k];
             search.with_row(xh, kernel, k, |row| {
-                let (mut gamma, mut nsum, mut vsum, mut wsum) =
-                    (Vector2::zeros(), Vector2::zeros(), Vector2::zeros(), 0.0);
+                let (mut gamma, mut nsum, mut vsum, mut xsum, mut wsum) =
+                    (Vector2::zeros(), Vector2::zeros(), Vector2::zeros(), Vector2::zeros(), 0.0);
                 for pr in row.pairs() {
                     let j = pr.j();
                     gamma += (xh[j] - xh[k]) * (pr.f * p.mass[j]);
@@ -1185,6 +1199,7 @@ impl Solid {
                         let f_n = p.f_ext[j] - p.f_fric[j];
                         nsum += f_n * (pr.w / f_n.norm());
                         vsum += terms[j].v() * pr.w;
+                        xsum += xh[j] * pr.w;
                         wsum += pr.w;
                     }
                 }
@@ -1197,6 +1212,16 @@ impl Solid {
                 if g <= 0.0 {
                     return;
                 }
+                // How far k lies behind its contacts, in particle widths: a particle of the
+                // contacts' own layer (one the face has just let go) is not behind them, and
+                // beyond the kernel's reach from the face nothing is cut off.
+                let width = (p.mass[k] / tk.rho()).sqrt();
+                let depth = n.dot(&(xh[k] - xsum / wsum)) / width;
+                let s = behind_contacts(depth, reach / width);
+                if s == 0.0 {
+                    return;
+                }
+                let g = g * s;
                 let a = tk.a();
                 // The shear part of the traction: the contact's normal force is the penalty's.
                 let an = Vector2::new(a[0] * n.x + a[2] * n.y, a[2] * n.x + a[1] * n.y);
