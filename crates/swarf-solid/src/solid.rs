@@ -2041,6 +2041,33 @@ mod tests {
         }
     }
 
+    /// The completion's weight at hand-computed depths, for a kernel reaching three widths
+    /// (h = 1.5 Δx): nothing in the contacts' own layer, all of it from the second layer to
+    /// the third, nothing a width past the face's reach.
+    #[test]
+    fn the_completion_weight_by_depth() {
+        let reach = 3.0;
+        for (depth, s) in [
+            (-1.0, 0.0),
+            (0.0, 0.0),
+            (0.25, 0.0),
+            (0.4, 0.3),
+            (0.5, 0.5),
+            (0.75, 1.0),
+            (1.0, 1.0),
+            (2.5, 1.0),
+            (3.0, 0.5),
+            (3.5, 0.0),
+            (5.0, 0.0),
+        ] {
+            assert!(
+                (behind_contacts(depth, reach) - s).abs() < 1e-12,
+                "depth {depth}: {} against {s}",
+                behind_contacts(depth, reach)
+            );
+        }
+    }
+
     /// A block at rest under a uniform shear stress on a face: the pair forces on the
     /// second layer have a boundary term along the face that the completion removes, and
     /// the first layer carries it instead; the forces sum to the same.
